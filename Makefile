@@ -1,0 +1,31 @@
+# Two commands do all set-up on a fresh machine: `make study` and `make test`.
+# Both (and `make lab`) first bootstrap .venv from environment.lock when it is missing or older
+# than the lock (or pyproject.toml).
+
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.bootstrapped
+PROFILE ?= default
+
+.PHONY: study test lab venv clean-venv
+
+study: $(STAMP)
+	$(BIN)/studylib run --profile $(PROFILE)
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+lab: $(STAMP)
+	$(BIN)/jupyter lab notebooks/
+
+venv: $(STAMP)
+
+$(STAMP): environment.lock pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet -r environment.lock
+	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
+	touch $(STAMP)
+
+clean-venv:
+	rm -rf $(VENV)
