@@ -1,0 +1,297 @@
+"""A 3-DOF haptic wrist (study 04): inverse dynamics learned from joint states at targets.
+
+The paper's robot is a lab haptic wrist sent to 4000 Gaussian-drawn joint targets in turn by its
+built-in position controller ('JointMove'); a joint-state listener logged time, position, velocity
+and effort on arrival at each target (section IV.A). Here a forearm-mounted wrist with a
+HORIZONTAL first axis (so gravity loads all three joints) is driven by PyBullet's POSITION_CONTROL
+servo, with viscous + Coulomb joint friction acting on it as a real wrist has.
+
+Chain (world frame at the wrist centre, forearm along -x, z up)::
+
+    base (forearm housing, fixed) --j1 roll about x--> roll ring --j2 pitch about y-->
+    pitch yoke --j3 yaw/deviation about z--> handle (COM offset forward and below the axis)
+
+Units: q rad, qd rad/s, qdd rad/s², tau N·m, t s.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import random
+import time as _time
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import pybullet
+
+from .. import urdf as U
+from ..progress import tqdm
+from ..sim import Recorder, Session
+from .base import Dataset
+
+_DEG = math.pi / 180.0
+
+
+@dataclass
+class WristParams:
+    """Physical and controller parameters of the simulated haptic wrist.
+
+    Geometry and mass (a small desktop haptic wrist, links of aluminium and motors):
+      masses:  (3,) kg of the roll ring (carries the pitch motor, off-axis), pitch yoke, handle.
+      coms:    (3, 3) m, COM of each link in its own joint frame. The roll ring's motor sits 25 mm
+               above the roll axis; the handle's COM is 60 mm ahead of and 15 mm below the yaw axis.
+               Gravity torques over the joint range: |g| up to ~0.46 N·m (roll), ~0.41 (pitch),
+               ~0.18 (yaw). Mass-matrix eigenvalues 2.8e-4 … 5.4e-3 kg·m².
+      sizes:   (2, 3) m, box dimensions used for the roll and pitch links' inertia; the handle is
+               a cylinder of ``handle_radius`` × ``handle_length`` along x.
+      l12, l23: m, distances roll→pitch axis and pitch→yaw axis along x.
+    Joint range: ``limits`` (3,) rad, symmetric ±(80°, 60°, 45°) for roll, pitch, yaw.
+    Friction (acts on the robot every step, also under position control), per joint:
+      tau_f = -b·qd - fc·tanh(qd / v_eps);  b (3,) N·m·s/rad, fc (3,) N·m, v_eps rad/s.
+      v_eps keeps the explicit scheme stable: dt·eig(M⁻¹·diag(b + fc/v_eps)) ≤ 0.92 (unstable
+      at 2; v_eps = 0.05 would give 1.75). See ``WristPlant.stability_number``.
+    Position controller (PyBullet POSITION_CONTROL, like the wrist's built-in 'JointMove'):
+      max_force (3,) N·m, max_velocity rad/s (servo speed cap), kp = positionGain, kd = velocityGain
+      (servo target speed = kp·(target − q)/dt, so kp/dt ≈ 50 rad/s is the position bandwidth).
+    Run: dt s; arrival when all |q − target| < q_tol rad and |qd| < qd_tol rad/s; a move gives up
+      after ``timeout`` s; targets are clipped to ±(limit − target_margin) rad.
+    """
+
+    masses: tuple = (0.55, 0.35, 0.30)
+    coms: tuple = ((0.03, 0.0, 0.025), (0.025, 0.0, 0.0), (0.06, 0.0, -0.015))
+    sizes: tuple = ((0.07, 0.05, 0.06), (0.05, 0.06, 0.04))
+    handle_radius: float = 0.015
+    handle_length: float = 0.10
+    l12: float = 0.07
+    l23: float = 0.05
+    limits: tuple = (80 * _DEG, 60 * _DEG, 45 * _DEG)
+    b: tuple = (0.02, 0.015, 0.01)
+    fc: tuple = (0.04, 0.03, 0.02)
+    v_eps: float = 0.1
+    max_force: tuple = (1.0, 1.0, 0.6)
+    max_velocity: float = 3.0
+    kp: float = 0.05
+    kd: float = 1.0
+    dt: float = 1e-3
+    q_tol: float = 2e-3
+    qd_tol: float = 1e-2
+    timeout: float = 3.0
+    target_margin: float = 2 * _DEG
+
+
+def wrist_urdf(params: WristParams, limits: bool = True) -> str:
+    """URDF text of the wrist (``limits=False`` makes the joints continuous, for free-motion tests)."""
+    P = params
+    m1, m2, m3 = P.masses
+    c1, c2, c3 = P.coms
+    base = U.Link("forearm", 1.0, (-0.09, 0.0, 0.0), U.box_inertia(1.0, (0.16, 0.06, 0.06)),
+                  [U.Shape("box", (0.16, 0.06, 0.06), (-0.1, 0.0, 0.0), colour="dark"),
+                   U.Shape("cylinder", (0.032, 0.02), (-0.01, 0.0, 0.0), axis="x", colour="grey")])
+    roll = U.Link("roll_ring", m1, c1, U.box_inertia(m1, P.sizes[0]),
+                  [U.Shape("cylinder", (0.03, 0.016), (0.008, 0.0, 0.0), axis="x", colour="blue"),
+                   U.Shape("box", (0.05, 0.03, 0.03), (0.035, 0.0, 0.03), colour="dark"),
+                   U.Shape("box", (0.06, 0.012, 0.012), (0.04, 0.0, 0.0), colour="grey")])
+    pitch = U.Link("pitch_yoke", m2, c2, U.box_inertia(m2, P.sizes[1]),
+                   [U.Shape("cylinder", (0.018, 0.05), (0.0, 0.0, 0.0), axis="y", colour="blue"),
+                    U.Shape("box", (0.04, 0.02, 0.02), (0.025, 0.0, 0.0), colour="grey")])
+    handle = U.Link("handle", m3, c3, U.cylinder_inertia(m3, P.handle_radius, P.handle_length, "x"),
+                    [U.Shape("cylinder", (0.015, 0.04), (0.0, 0.0, 0.0), axis="z", colour="blue"),
+                     U.Shape("cylinder", (P.handle_radius, P.handle_length), c3, axis="x",
+                             colour="orange")])
+    lim = [(-L, L) if limits else (None, None) for L in P.limits]
+    joints = [
+        U.Joint("roll", "forearm", "roll_ring", (0.0, 0.0, 0.0), axis=(1, 0, 0), lower=lim[0][0],
+                upper=lim[0][1], effort=P.max_force[0], velocity=P.max_velocity),
+        U.Joint("pitch", "roll_ring", "pitch_yoke", (P.l12, 0.0, 0.0), axis=(0, 1, 0), lower=lim[1][0],
+                upper=lim[1][1], effort=P.max_force[1], velocity=P.max_velocity),
+        U.Joint("yaw", "pitch_yoke", "handle", (P.l23, 0.0, 0.0), axis=(0, 0, 1), lower=lim[2][0],
+                upper=lim[2][1], effort=P.max_force[2], velocity=P.max_velocity),
+    ]
+    return U.chain_urdf("haptic_wrist", [base, roll, pitch, handle], joints)
+
+
+class _Loop:
+    """The per-step inner loop of a run, in Python scalars (numpy here costs ~5× in speed).
+
+    ``step(q, qd)`` applies the friction torques for state (q, qd) as equal-and-opposite external
+    torque pairs about the world joint axes, advances one dt, and returns the new
+    ``(q, qd, tau_motor)`` tuples. The world axes are this wrist's closed form (origins without
+    rotation, axes x, y, z, base not rotated): a1 = x, a2 = Rx(q1)·y, a3 = Rx(q1)·Ry(q2)·z.
+    """
+
+    def __init__(self, session: Session, body, params: WristParams):
+        c = session.client
+        self._apply = c.applyExternalTorque
+        self._states = c.getJointStates
+        self._step = c.stepSimulation
+        self._id, self._joints = body.id, list(body.joints)
+        self._b, self._fc, self._ve = tuple(params.b), tuple(params.fc), float(params.v_eps)
+        self._world = pybullet.WORLD_FRAME
+
+    def read(self):
+        """Current (q, qd, tau_motor) as tuples of floats."""
+        st = self._states(self._id, self._joints)
+        return ((st[0][0], st[1][0], st[2][0]), (st[0][1], st[1][1], st[2][1]),
+                (st[0][3], st[1][3], st[2][3]))
+
+    def step(self, q, qd):
+        """Apply friction for (q, qd), step once, return the new (q, qd, tau_motor)."""
+        b, fc, ve, tanh = self._b, self._fc, self._ve, math.tanh
+        f1 = -b[0] * qd[0] - fc[0] * tanh(qd[0] / ve)
+        f2 = -b[1] * qd[1] - fc[1] * tanh(qd[1] / ve)
+        f3 = -b[2] * qd[2] - fc[2] * tanh(qd[2] / ve)
+        c1, s1, c2, s2 = math.cos(q[0]), math.sin(q[0]), math.cos(q[1]), math.sin(q[1])
+        a2y, a2z = c1, s1
+        a3x, a3y, a3z = s2, -s1 * c2, c1 * c2
+        w, bid, apply = self._world, self._id, self._apply
+        apply(bid, 0, [f1, -f2 * a2y, -f2 * a2z], w)
+        apply(bid, 1, [-f3 * a3x, f2 * a2y - f3 * a3y, f2 * a2z - f3 * a3z], w)
+        apply(bid, 2, [f3 * a3x, f3 * a3y, f3 * a3z], w)
+        self._step()
+        return self.read()
+
+
+class WristPlant:
+    """The simulated haptic wrist: data sets like the paper's, and its rigid-body model.
+
+    ``dataset(targets)`` runs the data collection; ``inverse_dynamics``, ``mass_matrix``,
+    ``gravity`` (rigid body, no friction) and ``friction`` are the plant's true model.
+    """
+
+    n_joints = 3
+
+    def __init__(self, params: WristParams | None = None):
+        self.params = params if params is not None else WristParams()
+        self.urdf = wrist_urdf(self.params)
+        self._model_session = None
+        self._model_body = None
+        self.last_run: dict = {}
+
+    def close(self) -> None:
+        """Release the PyBullet session that answers model queries (reopened on demand)."""
+        if self._model_session is not None:
+            self._model_session.close()
+        self._model_session = self._model_body = None
+
+    # -- the plant's own model -------------------------------------------------------------------
+    def _model(self):
+        if self._model_session is None:
+            self._model_session = Session(dt=self.params.dt)
+            self._model_body = self._model_session.load(self.urdf)
+        return self._model_body
+
+    def _batched(self, fn, *arrays):
+        rows = [np.atleast_2d(np.asarray(a, dtype=float)) for a in arrays]
+        out = np.array([fn(*r) for r in zip(*rows)])
+        return out[0] if np.ndim(arrays[0]) == 1 else out
+
+    def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
+        """Rigid-body torques (3,) or (N, 3) N·m = M(q)qdd + C(q, qd)qd + g(q), no friction."""
+        return self._batched(self._model().inverse_dynamics, q, qd, qdd)
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """M(q): (3, 3) or (N, 3, 3) kg·m²."""
+        return self._batched(self._model().mass_matrix, q)
+
+    def gravity(self, q) -> np.ndarray:
+        """Gravity torques g(q): (3,) or (N, 3) N·m (what the motors must supply to hold still)."""
+        return self._batched(self._model().gravity, q)
+
+    def friction(self, qd) -> np.ndarray:
+        """Friction torque acting ON the joints, (…, 3) N·m: -b·qd - fc·tanh(qd / v_eps)."""
+        P = self.params
+        qd = np.asarray(qd, dtype=float)
+        return -np.asarray(P.b) * qd - np.asarray(P.fc) * np.tanh(qd / P.v_eps)
+
+    def stability_number(self, q) -> float:
+        """max dt·eig(M(q)⁻¹·diag(b + fc/v_eps)) over rows of q (N, 3): the explicit friction
+        scheme is stable below 2 (keep it well below)."""
+        P = self.params
+        D = np.diag(np.asarray(P.b) + np.asarray(P.fc) / P.v_eps)
+        M = self.mass_matrix(np.atleast_2d(q)).reshape(-1, 3, 3)
+        return float(max(np.max(np.abs(np.linalg.eigvals(np.linalg.solve(m, D)))) for m in M) * P.dt)
+
+    def clip_targets(self, targets) -> np.ndarray:
+        """Targets (K, 3) rad clipped to ±(limit − target_margin), as commanded."""
+        P = self.params
+        lim = np.asarray(P.limits) - P.target_margin
+        return np.clip(np.asarray(targets, dtype=float).reshape(-1, 3), -lim, lim)
+
+    # -- data collection ---------------------------------------------------------------------------
+    def dataset(self, targets, seed: int = 0, progress: bool = True) -> Dataset:
+        """Send the wrist to each target in turn with its position servo; log 2 samples per move.
+
+        targets: (K, 3) rad (clipped to the joint range, see ``clip_targets``). Starts at q = 0
+        at rest. Per move k, in time order: one "motion" sample at a step drawn uniformly from
+        the move's steps before arrival (seeded), then the "arrival" sample at the first state
+        with all |q − target| < q_tol and |qd| < qd_tol (or at ``timeout``). Each sample is
+        (t, q, qd) of a state, tau = the motor torque PyBullet applied on the step from it, and
+        qdd = (qd_next − qd)/dt (what PyBullet integrates). Returns a Dataset of 2K rows; extras
+        "target" (2K, 3), "phase" (0 arrival, 1 motion), "move" (k), "arrived" (False where
+        the move timed out).
+        """
+        P = self.params
+        cmd = self.clip_targets(targets)
+        rng = random.Random(seed)
+        rec = Recorder(extras=("target", "phase", "move", "arrived"))
+        t_start = _time.perf_counter()
+        with Session(dt=P.dt) as session:
+            body = session.load(self.urdf)
+            body.set_state([0.0] * 3, [0.0] * 3)
+            loop = _Loop(session, body, P)
+            state = loop.read()[:2]
+            k0 = 0
+            n_timeouts = 0
+            for m in tqdm(range(len(cmd)), desc="wrist targets", disable=not progress):
+                target = tuple(cmd[m].tolist())
+                body.position_control(target, P.max_force, P.max_velocity, P.kp, P.kd)
+                motion, arrival, state, n_steps = self._move(loop, state, target, rng)
+                arrived = arrival[-1]
+                n_timeouts += not arrived
+                for sample, phase in ((motion, 1), (arrival, 0)):
+                    k, q, qd, qdd, tau, _ = sample
+                    rec.add((k0 + k) * P.dt, q, qd, tau, qdd, target=target, phase=phase, move=m,
+                            arrived=arrived)
+                k0 += n_steps
+        wall = _time.perf_counter() - t_start
+        self.last_run = {"steps": k0, "wall_s": wall, "steps_per_s": k0 / max(wall, 1e-9)}
+        meta = {"plant": "WristPlant", "params": asdict(self.params), "seed": int(seed),
+                "n_targets": int(len(cmd)), "n_steps": int(k0), "n_timeouts": int(n_timeouts)}
+        return rec.dataset(json.loads(json.dumps(meta)))  # JSON types, so it round-trips equal
+
+    def _move(self, loop: _Loop, state, target, rng: random.Random):
+        """Step from ``state`` = (q, qd) until arrival at ``target`` or timeout.
+
+        Returns (motion, arrival, next_state, n_steps); a sample is (k, q, qd, qdd, tau, arrived)
+        with k the step index within the move. The motion sample is a size-1 reservoir draw over
+        the pre-arrival steps (the arrival sample itself if the move needed no step).
+        """
+        P = self.params
+        dt, q_tol, qd_tol = P.dt, P.q_tol, P.qd_tol
+        max_steps = int(round(P.timeout / dt))
+        q, qd = state
+        motion = None
+        k = 0
+        while True:
+            arrived = (abs(q[0] - target[0]) < q_tol and abs(q[1] - target[1]) < q_tol
+                       and abs(q[2] - target[2]) < q_tol and abs(qd[0]) < qd_tol
+                       and abs(qd[1]) < qd_tol and abs(qd[2]) < qd_tol)
+            q1, qd1, tau = loop.step(q, qd)
+            qdd = ((qd1[0] - qd[0]) / dt, (qd1[1] - qd[1]) / dt, (qd1[2] - qd[2]) / dt)
+            sample = (k, q, qd, qdd, tau, arrived)
+            k += 1
+            if arrived or k > max_steps:
+                return (motion or sample), sample, (q1, qd1), k
+            if rng.random() * k < 1.0:  # keep this step with probability 1/k: uniform over steps
+                motion = sample
+            q, qd = q1, qd1
+
+    # -- pictures ----------------------------------------------------------------------------------
+    def snapshot(self, q=None, width: int = 480, height: int = 360) -> np.ndarray:
+        """RGB image (height, width, 3) uint8 of the wrist at q (3,) rad (default 0)."""
+        with Session(dt=self.params.dt) as session:
+            body = session.load(self.urdf)
+            body.set_state([0.0] * 3 if q is None else q)
+            return session.snapshot(target=(0.03, 0.0, -0.01), width=width, height=height,
+                                    distance=0.48, yaw=30.0, pitch=-25.0)

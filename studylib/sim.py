@@ -1,0 +1,315 @@
+"""The PyBullet session every plant uses: DIRECT connection, bodies, control, dynamics, snapshots.
+
+Pitfalls handled here (see shared/notes/pybullet.md): inertia is always taken from the URDF,
+default link damping is zeroed, default velocity motors are disabled, the 100 rad/s joint speed
+clamp is raised, the solver runs 50 iterations with zero residual threshold, and every dynamics
+call gets Python lists (numpy arrays segfault them).
+
+Units: q rad, qd rad/s, qdd rad/s², tau N·m, dt s. "n" is the number of movable joints.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+from pybullet_utils.bullet_client import BulletClient
+
+from .urdf import write_urdf
+
+_MOVABLE = (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC)
+
+
+def _floats(x, n: int | None = None) -> list[float]:
+    """A flat Python list of floats (optionally broadcast from a scalar to length ``n``)."""
+    arr = np.asarray(x, dtype=float).reshape(-1)
+    if n is not None and arr.size == 1:
+        arr = np.full(n, float(arr[0]))
+    if n is not None and arr.size != n:
+        raise ValueError(f"expected {n} values, got {arr.size}")
+    return arr.tolist()
+
+
+class Session:
+    """One PyBullet physics client (DIRECT, no display), usable as a context manager.
+
+    dt: fixed time step, s.  gravity: (3,) m/s² in the world frame.  Several sessions coexist.
+    """
+
+    def __init__(self, dt: float = 1e-3, gravity=(0.0, 0.0, -9.81), solver_iterations: int = 50):
+        self.dt = float(dt)
+        self.client = BulletClient(connection_mode=p.DIRECT)
+        self.client.setTimeStep(self.dt)
+        self.client.setGravity(*_floats(gravity, 3))
+        self.client.setPhysicsEngineParameter(numSolverIterations=int(solver_iterations),
+                                              solverResidualThreshold=0.0)
+        self.steps = 0
+        self._tmp = Path(tempfile.mkdtemp(prefix="studylib_sim_"))
+        self._step = self.client.stepSimulation  # bound once: the wrapper's lookup is not free
+
+    # -- lifetime --------------------------------------------------------------------------------
+    def __enter__(self) -> "Session":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Disconnect and delete the temp URDF folder (safe to call twice)."""
+        if getattr(self.client, "_client", -1) >= 0:
+            self.client.disconnect()
+        shutil.rmtree(self._tmp, ignore_errors=True)
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    # -- world -----------------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        """Simulated time, s (steps × dt)."""
+        return self.steps * self.dt
+
+    def set_gravity(self, gravity) -> None:
+        """Gravity vector (3,) m/s² in the world frame."""
+        self.client.setGravity(*_floats(gravity, 3))
+
+    def step(self) -> None:
+        """Advance one time step dt."""
+        self._step()
+        self.steps += 1
+
+    def load(self, urdf, base_position=(0.0, 0.0, 0.0), base_orientation_rpy=(0.0, 0.0, 0.0),
+             fixed_base: bool = True, max_joint_velocity: float = 1000.0) -> "Body":
+        """Load URDF text (a string starting with '<') or a path; returns a :class:`Body`.
+
+        Always URDF_USE_INERTIA_FROM_FILE; zero linear/angular damping on every link and the base;
+        default velocity motors off; joint speed clamp raised to ``max_joint_velocity`` rad/s.
+        """
+        text = str(urdf)
+        path = write_urdf(text, self._tmp) if text.lstrip().startswith("<") else Path(text)
+        c = self.client
+        body_id = c.loadURDF(str(path), basePosition=_floats(base_position, 3),
+                             baseOrientation=c.getQuaternionFromEuler(_floats(base_orientation_rpy, 3)),
+                             useFixedBase=bool(fixed_base), flags=p.URDF_USE_INERTIA_FROM_FILE)
+        for link in range(-1, c.getNumJoints(body_id)):
+            c.changeDynamics(body_id, link, linearDamping=0.0, angularDamping=0.0)
+            if link >= 0:
+                c.changeDynamics(body_id, link, maxJointVelocity=float(max_joint_velocity))
+        body = Body(self, body_id, fixed_base=bool(fixed_base))
+        body.motors_off()
+        return body
+
+    def snapshot(self, body_or_target=None, width: int = 480, height: int = 360, distance: float = 1.0,
+                 yaw: float = 45.0, pitch: float = -25.0, target=None, fov: float = 50.0) -> np.ndarray:
+        """Render an RGB image (height, width, 3) uint8 with the tiny (software) renderer.
+
+        The camera looks at ``target`` (3,) m, else at ``body_or_target`` (a Body: its base
+        position; or a point), from ``distance`` m at ``yaw``/``pitch`` degrees.
+        """
+        if target is None:
+            if isinstance(body_or_target, Body):
+                target = self.client.getBasePositionAndOrientation(body_or_target.id)[0]
+            else:
+                target = (0.0, 0.0, 0.0) if body_or_target is None else body_or_target
+        c = self.client
+        view = c.computeViewMatrixFromYawPitchRoll(cameraTargetPosition=_floats(target, 3),
+                                                   distance=float(distance), yaw=float(yaw),
+                                                   pitch=float(pitch), roll=0.0, upAxisIndex=2)
+        proj = c.computeProjectionMatrixFOV(fov=float(fov), aspect=width / height,
+                                            nearVal=0.01, farVal=20.0)
+        img = c.getCameraImage(int(width), int(height), viewMatrix=view, projectionMatrix=proj,
+                               renderer=p.ER_TINY_RENDERER)
+        rgba = np.asarray(img[2], dtype=np.uint8).reshape(int(height), int(width), 4)
+        return np.ascontiguousarray(rgba[..., :3])
+
+
+class Body:
+    """A loaded multibody: its movable joints, state, control and rigid-body dynamics.
+
+    Attributes: ``id``; ``joints`` (n,) PyBullet joint indices of the movable joints (which are
+    also their child link indices); ``names``; ``lower``/``upper`` (n,) rad limits (lower > upper
+    means unlimited); ``axes_local`` (n, 3) joint axes in the child's URDF link frame.
+    """
+
+    def __init__(self, session: Session, body_id: int, fixed_base: bool = True):
+        self.session = session
+        self.fixed_base = fixed_base
+        self.client = c = session.client
+        self.id = body_id
+        infos = [c.getJointInfo(body_id, j) for j in range(c.getNumJoints(body_id))]
+        movable = [info for info in infos if info[2] in _MOVABLE]
+        self.joints = [info[0] for info in movable]
+        self.names = [info[1].decode() for info in movable]
+        self.lower = np.array([info[8] for info in movable])
+        self.upper = np.array([info[9] for info in movable])
+        self.axes_local = np.array([self._axis_in_link_frame(info) for info in movable]).reshape(-1, 3)
+        self.parents = [info[16] for info in movable]
+        self.n = len(self.joints)
+        self.n_links = len(infos)
+
+    def _axis_in_link_frame(self, info) -> np.ndarray:
+        """Joint axis (3,) in the child's URDF link frame. getJointInfo gives it in the child's
+        inertial (principal-axes) frame, which is rotated when the inertia has products."""
+        orn = self.client.getDynamicsInfo(self.id, info[0])[4]
+        rot = np.array(self.client.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        return rot @ np.asarray(info[13], dtype=float)
+
+    # -- state -----------------------------------------------------------------------------------
+    def set_state(self, q, qd=None) -> None:
+        """Reset joint positions q (n,) rad and velocities qd (n,) rad/s (default 0)."""
+        q = _floats(q, self.n)
+        qd = [0.0] * self.n if qd is None else _floats(qd, self.n)
+        for j, qj, qdj in zip(self.joints, q, qd):
+            self.client.resetJointState(self.id, j, qj, qdj)
+
+    def state_tuple(self) -> tuple[tuple, tuple, tuple]:
+        """(q, qd, applied_tau) as tuples of floats: the fast form for per-step loops."""
+        states = self.client.getJointStates(self.id, self.joints)
+        return (tuple(s[0] for s in states), tuple(s[1] for s in states), tuple(s[3] for s in states))
+
+    def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q, qd, applied_tau) as (n,) arrays.
+
+        applied_tau is the motor (constraint) torque PyBullet applied on the last step under
+        POSITION/VELOCITY_CONTROL; under TORQUE_CONTROL PyBullet reports 0 here (measured).
+        """
+        return tuple(np.array(v) for v in self.state_tuple())
+
+    # -- control ---------------------------------------------------------------------------------
+    def motors_off(self) -> None:
+        """Disable the default velocity motors (VELOCITY_CONTROL with zero force)."""
+        self.client.setJointMotorControlArray(self.id, self.joints, p.VELOCITY_CONTROL,
+                                              targetVelocities=[0.0] * self.n, forces=[0.0] * self.n)
+
+    def torque_control(self, tau) -> None:
+        """Apply motor torques tau (n,) N·m for the next step only (call every step)."""
+        self.client.setJointMotorControlArray(self.id, self.joints, p.TORQUE_CONTROL,
+                                              forces=_floats(tau, self.n))
+
+    def position_control(self, q_target, max_force, max_velocity=None, kp=None, kd=None) -> None:
+        """PyBullet's built-in position servo towards q_target (n,) rad; stays on until changed.
+
+        max_force (n,) or scalar N·m; max_velocity rad/s caps the servo's target speed; kp/kd are
+        PyBullet's positionGain/velocityGain. Set per joint (setJointMotorControl2) so that
+        maxVelocity is honoured.
+        """
+        target = _floats(q_target, self.n)
+        force = _floats(max_force, self.n)
+        vmax = None if max_velocity is None else _floats(max_velocity, self.n)
+        kps = None if kp is None else _floats(kp, self.n)
+        kds = None if kd is None else _floats(kd, self.n)
+        for i, j in enumerate(self.joints):
+            kwargs = {"targetPosition": target[i], "targetVelocity": 0.0, "force": force[i]}
+            if vmax is not None:
+                kwargs["maxVelocity"] = vmax[i]
+            if kps is not None:
+                kwargs["positionGain"] = kps[i]
+            if kds is not None:
+                kwargs["velocityGain"] = kds[i]
+            self.client.setJointMotorControl2(self.id, j, p.POSITION_CONTROL, **kwargs)
+
+    def apply_joint_torques(self, tau, axes_world=None) -> None:
+        """Apply tau (n,) N·m as pure joint torques for the next step only, without a motor.
+
+        Each joint i gets an equal-and-opposite pair of external torques ±tau_i·a_i (WORLD_FRAME)
+        on its child and parent links, a_i its world axis (n, 3) (computed if not given). Leaves
+        the joint motors free for position control. Revolute joints only.
+        """
+        axes = self.joint_axes_world() if axes_world is None else np.asarray(axes_world, dtype=float)
+        net = np.zeros((self.n_links + 1, 3))  # row 0 is the base (-1)
+        for i, (j, parent) in enumerate(zip(self.joints, self.parents)):
+            net[j + 1] += tau[i] * axes[i]
+            net[parent + 1] -= tau[i] * axes[i]
+        for link in range(-1 if not self.fixed_base else 0, self.n_links):
+            if np.any(net[link + 1]):
+                self.client.applyExternalTorque(self.id, link, net[link + 1].tolist(), p.WORLD_FRAME)
+
+    # -- kinematics ------------------------------------------------------------------------------
+    def link_frames(self) -> tuple[np.ndarray, np.ndarray]:
+        """World positions (n_links, 3) m and rotation matrices (n_links, 3, 3) of the URDF link frames."""
+        states = self.client.getLinkStates(self.id, list(range(self.n_links)), computeForwardKinematics=1)
+        pos = np.array([s[4] for s in states])
+        rot = np.array([self.client.getMatrixFromQuaternion(s[5]) for s in states]).reshape(-1, 3, 3)
+        return pos, rot
+
+    def joint_axes_world(self) -> np.ndarray:
+        """Joint axes (n, 3) in the world frame at the current state."""
+        _, rot = self.link_frames()
+        return np.einsum("nij,nj->ni", rot[self.joints], self.axes_local)
+
+    def link_coms(self) -> np.ndarray:
+        """World positions (n_links, 3) m of the link centres of mass at the current state."""
+        states = self.client.getLinkStates(self.id, list(range(self.n_links)), computeForwardKinematics=1)
+        return np.array([s[0] for s in states])
+
+    def link_masses(self) -> np.ndarray:
+        """Masses (n_links,) kg of the links (base excluded)."""
+        return np.array([self.client.getDynamicsInfo(self.id, link)[0] for link in range(self.n_links)])
+
+    def link_inertia(self, link: int) -> np.ndarray:
+        """Inertia tensor (3, 3) kg·m² about the COM of ``link``, in its URDF link frame, as loaded."""
+        info = self.client.getDynamicsInfo(self.id, link)
+        rot = np.array(self.client.getMatrixFromQuaternion(info[4])).reshape(3, 3)
+        return rot @ np.diag(info[2]) @ rot.T
+
+    # -- rigid-body dynamics (no friction, no motors) --------------------------------------------
+    def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
+        """Joint torques (n,) N·m = M(q) qdd + C(q, qd) qd + g(q) for one state."""
+        return np.array(self.client.calculateInverseDynamics(
+            self.id, _floats(q, self.n), _floats(qd, self.n), _floats(qdd, self.n)))
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """Joint-space mass matrix M(q) (n, n) kg·m²."""
+        return np.array(self.client.calculateMassMatrix(self.id, _floats(q, self.n)))
+
+    def gravity(self, q) -> np.ndarray:
+        """Gravity torques g(q) (n,) N·m = inverse_dynamics(q, 0, 0)."""
+        zeros = [0.0] * self.n
+        return np.array(self.client.calculateInverseDynamics(self.id, _floats(q, self.n), zeros, zeros))
+
+
+class Recorder:
+    """Collects per-step samples in Python lists; ``dataset()`` vectorises once at the end.
+
+    ``add(t, q, qd, tau, qdd=None, **extras)`` takes scalars / tuples of floats (no numpy in
+    the loop). Extras named at construction are required on every ``add``.
+    """
+
+    def __init__(self, extras=()):
+        self.t, self.q, self.qd, self.tau, self.qdd = [], [], [], [], []
+        self.extras = {name: [] for name in extras}
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def add(self, t, q, qd, tau, qdd=None, **extras) -> None:
+        """Append one sample: t s; q, qd, tau (and qdd) sequences of n floats; extras by name."""
+        self.t.append(t)
+        self.q.append(q)
+        self.qd.append(qd)
+        self.tau.append(tau)
+        self.qdd.append(qdd)
+        for name, values in self.extras.items():
+            values.append(extras[name])
+
+    def dataset(self, meta=None) -> Dataset:
+        """All samples as one :class:`Dataset` (qdd kept only if every sample has it)."""
+        from .plants.base import Dataset  # here, not at the top: studylib.plants imports sim
+        has_qdd = len(self.qdd) > 0 and all(v is not None for v in self.qdd)
+        n = len(self.q[0]) if self.q else 0
+        shape = (len(self.t), n)
+        return Dataset(
+            t=np.array(self.t, dtype=float),
+            q=np.array(self.q, dtype=float).reshape(shape),
+            qd=np.array(self.qd, dtype=float).reshape(shape),
+            tau=np.array(self.tau, dtype=float).reshape(shape),
+            qdd=np.array(self.qdd, dtype=float).reshape(shape) if has_qdd else None,
+            extras={k: np.array(v) for k, v in self.extras.items()},
+            meta=dict(meta or {}),
+        )
