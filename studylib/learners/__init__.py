@@ -1,0 +1,14 @@
+"""Fit/predict learners: ``fit(X, y, X_val=None, y_val=None) -> self`` and ``predict(X) -> ndarray``.
+
+- :class:`MLPRegressor`    torch feed-forward net trained by :func:`studylib.trainer.train`
+- :class:`LMMLPRegressor`  one tanh hidden layer trained by Levenberg-Marquardt (MATLAB fitnet/trainlm stand-in)
+- :class:`RBFRegressor`    Gaussian RBF network with least-squares output weights
+"""
+
+from .base import Learner, check_X, check_X_y
+from .lm_mlp import LMHistory, LMMLPRegressor
+from .mlp import ACTIVATIONS, MLPRegressor, build_mlp
+from .rbf import RBFRegressor
+
+__all__ = ["Learner", "check_X", "check_X_y", "MLPRegressor", "ACTIVATIONS", "build_mlp",
+           "LMMLPRegressor", "LMHistory", "RBFRegressor"]

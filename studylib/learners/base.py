@@ -1,0 +1,157 @@
+"""The shape every learner shares: scikit-learn style ``fit(X, y, X_val=None, y_val=None)`` / ``predict(X)``.
+
+:class:`Learner` does the bookkeeping once so each learner only writes its model:
+
+- checks shapes (``X`` is (N, d); ``y`` is (N,) or (N, k); finite values; validation set likewise),
+- scales ``X`` (and optionally ``y``) with scalers fitted on the training data only,
+- calls the subclass's ``_fit(X, Y, X_val, Y_val)`` / ``_predict(X)`` with 2-D scaled arrays,
+- un-scales predictions and returns them with the same ndim as the ``y`` given to ``fit``.
+
+Subclasses choose their scalers by overriding :meth:`Learner._make_x_scaler` /
+:meth:`Learner._make_y_scaler` (default: ``StandardScaler`` when ``scale_X`` / ``scale_y`` is set).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from sklearn.base import BaseEstimator, RegressorMixin
+from sklearn.exceptions import NotFittedError
+from sklearn.preprocessing import StandardScaler
+
+__all__ = ["Learner", "check_X", "check_X_y"]
+
+
+def check_X(X, name: str = "X", n_features: int | None = None) -> np.ndarray:
+    """Return ``X`` as a finite float64 array of shape (N, d), else raise ValueError.
+
+    Parameters
+    ----------
+    X : array-like, shape (N, d)
+    name : str
+        Used in error messages.
+    n_features : int, optional
+        Required number of columns ``d`` (the number seen in ``fit``).
+    """
+    X = np.asarray(X, dtype=float)
+    if X.ndim != 2:
+        hint = " (use X.reshape(-1, 1) for a single feature)" if X.ndim == 1 else ""
+        raise ValueError(f"{name} must be 2-D (n_samples, n_features), got shape {X.shape}{hint}")
+    if X.shape[0] == 0:
+        raise ValueError(f"{name} has no samples (shape {X.shape})")
+    if n_features is not None and X.shape[1] != n_features:
+        raise ValueError(f"{name} has {X.shape[1]} features, but the learner was fitted with {n_features}")
+    if not np.all(np.isfinite(X)):
+        raise ValueError(f"{name} contains NaN or infinite values")
+    return X
+
+
+def check_X_y(X, y, names: tuple[str, str] = ("X", "y"), n_features: int | None = None,
+              n_outputs: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Validate a data pair; return ``X`` as (N, d) and ``y`` as a 2-D (N, k) float64 array.
+
+    Parameters
+    ----------
+    X : array-like, shape (N, d)
+    y : array-like, shape (N,) or (N, k)
+    names : (str, str)
+        Used in error messages.
+    n_features, n_outputs : int, optional
+        Required ``d`` and ``k``.
+    """
+    X = check_X(X, names[0], n_features)
+    y = np.asarray(y, dtype=float)
+    if y.ndim not in (1, 2):
+        raise ValueError(f"{names[1]} must be 1-D (n_samples,) or 2-D (n_samples, n_outputs), got shape {y.shape}")
+    if y.shape[0] != X.shape[0]:
+        raise ValueError(f"{names[0]} has {X.shape[0]} samples but {names[1]} has {y.shape[0]}")
+    y2 = y.reshape(len(y), -1)
+    if n_outputs is not None and y2.shape[1] != n_outputs:
+        raise ValueError(f"{names[1]} has {y2.shape[1]} outputs, but {names[0]}/y in fit had {n_outputs}")
+    if not np.all(np.isfinite(y2)):
+        raise ValueError(f"{names[1]} contains NaN or infinite values")
+    return X, y2
+
+
+class Learner(RegressorMixin, BaseEstimator):
+    """Base class: validation, scaling and the ``fit``/``predict`` template.
+
+    Subclasses implement ``_fit(X, Y, X_val, Y_val)`` and ``_predict(X) -> (N, k)``, where all
+    arrays are 2-D and already scaled; ``X_val``/``Y_val`` are ``None`` when no validation set
+    was given.  Fitted attributes: ``n_features_in_``, ``n_outputs_``, ``x_scaler_``,
+    ``y_scaler_`` (``None`` when not scaling).
+
+    ``score(X, y)`` (coefficient of determination R²) comes from scikit-learn's ``RegressorMixin``,
+    and ``get_params``/``set_params``/``clone`` from ``BaseEstimator``.
+    """
+
+    scale_X: bool = True
+    scale_y: bool = False
+
+    # -- hooks for subclasses
+    def _make_x_scaler(self):
+        """A fresh, unfitted scaler for X, or ``None`` to leave X as is."""
+        return StandardScaler() if self.scale_X else None
+
+    def _make_y_scaler(self):
+        """A fresh, unfitted scaler for y, or ``None`` to leave y as is."""
+        return StandardScaler() if self.scale_y else None
+
+    def _fit(self, X: np.ndarray, Y: np.ndarray, X_val: np.ndarray | None, Y_val: np.ndarray | None) -> None:
+        raise NotImplementedError
+
+    def _predict(self, X: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    # -- public API
+    def fit(self, X, y, X_val=None, y_val=None):
+        """Fit on ``X`` (N, d) and ``y`` (N,) or (N, k); optional validation set of the same kind.
+
+        Returns
+        -------
+        self
+        """
+        X, Y = check_X_y(X, y)
+        if (X_val is None) != (y_val is None):
+            raise ValueError("give both X_val and y_val, or neither")
+        self._y_ndim = np.ndim(y)
+        self.n_features_in_, self.n_outputs_ = X.shape[1], Y.shape[1]
+        if X_val is not None:
+            X_val, Y_val = check_X_y(X_val, y_val, ("X_val", "y_val"), self.n_features_in_, self.n_outputs_)
+        else:
+            Y_val = None
+        self.x_scaler_ = self._make_x_scaler()
+        self.y_scaler_ = self._make_y_scaler()
+        if self.x_scaler_ is not None:
+            self.x_scaler_.fit(X)
+        if self.y_scaler_ is not None:
+            self.y_scaler_.fit(Y)
+        self._fit(self._scale_X(X), self._scale_Y(Y),
+                  None if X_val is None else self._scale_X(X_val),
+                  None if Y_val is None else self._scale_Y(Y_val))
+        return self
+
+    def predict(self, X) -> np.ndarray:
+        """Predict for ``X`` (M, d).
+
+        Returns
+        -------
+        ndarray, shape (M,) or (M, k)
+            ``(M,)`` when ``fit`` was given a 1-D ``y``, else ``(M, k)``.
+        """
+        self._check_fitted()
+        X = check_X(X, "X", self.n_features_in_)
+        Y = np.asarray(self._predict(self._scale_X(X)), dtype=float)
+        if self.y_scaler_ is not None:
+            Y = self.y_scaler_.inverse_transform(Y)
+        return Y[:, 0] if self._y_ndim == 1 else Y
+
+    # -- helpers
+    def _check_fitted(self) -> None:
+        if not hasattr(self, "n_features_in_"):
+            raise NotFittedError(f"this {type(self).__name__} is not fitted yet; call fit(X, y) first")
+
+    def _scale_X(self, X: np.ndarray) -> np.ndarray:
+        return X if self.x_scaler_ is None else self.x_scaler_.transform(X)
+
+    def _scale_Y(self, Y: np.ndarray) -> np.ndarray:
+        return Y if self.y_scaler_ is None else self.y_scaler_.transform(Y)

@@ -1,0 +1,304 @@
+"""A one-hidden-layer tanh network trained by Levenberg-Marquardt: a stand-in for MATLAB's
+``fitnet(hidden)`` with ``trainlm``.
+
+The network (in the [-1, 1]-mapped spaces)::
+
+    A    = tanh(X @ W1.T + b1)        # (N, h)
+    Yhat = A @ W2.T + b2              # (N, k)
+
+Its weights are packed into one vector ``theta = [W1.ravel(), b1, W2.ravel(), b2]`` of length
+``h*d + h + k*h + k``, and Levenberg-Marquardt minimises ``sum(r**2)`` over the flattened residual
+vector ``r = (Yhat - Y).ravel()`` (sample-major: ``r[n*k + j] = Yhat[n, j] - Y[n, j]``) with
+:func:`scipy.optimize.least_squares` (``method="lm"``, MINPACK) and the analytic Jacobian
+:func:`jacobian`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import least_squares
+from sklearn.preprocessing import MinMaxScaler
+
+from ..trainer import split_indices
+from .base import Learner
+
+__all__ = ["LMMLPRegressor", "LMHistory", "n_weights", "unpack", "forward", "residuals", "jacobian",
+           "nguyen_widrow_init"]
+
+
+# ----------------------------------------------------------------------------- the network
+
+
+def n_weights(d: int, h: int, k: int) -> int:
+    """Length of ``theta`` for ``d`` inputs, ``h`` hidden units and ``k`` outputs."""
+    return h * d + h + k * h + k
+
+
+def unpack(theta: np.ndarray, d: int, h: int, k: int):
+    """Split ``theta`` (P,) into ``W1`` (h, d), ``b1`` (h,), ``W2`` (k, h), ``b2`` (k,) (views)."""
+    theta = np.asarray(theta, dtype=float)
+    if theta.shape != (n_weights(d, h, k),):
+        raise ValueError(f"theta must have shape ({n_weights(d, h, k)},) for d={d}, h={h}, k={k}, got {theta.shape}")
+    i1, i2, i3 = h * d, h * d + h, h * d + h + k * h
+    return theta[:i1].reshape(h, d), theta[i1:i2], theta[i2:i3].reshape(k, h), theta[i3:]
+
+
+def forward(theta: np.ndarray, X: np.ndarray, h: int, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Hidden activations ``A`` (N, h) and outputs ``Yhat`` (N, k) for inputs ``X`` (N, d)."""
+    W1, b1, W2, b2 = unpack(theta, X.shape[1], h, k)
+    A = np.tanh(X @ W1.T + b1)
+    return A, A @ W2.T + b2
+
+
+def residuals(theta: np.ndarray, X: np.ndarray, Y: np.ndarray, h: int) -> np.ndarray:
+    """Flattened residuals ``(Yhat - Y).ravel()``, shape (N*k,), for ``X`` (N, d), ``Y`` (N, k)."""
+    return (forward(theta, X, h, Y.shape[1])[1] - Y).ravel()
+
+
+def jacobian(theta: np.ndarray, X: np.ndarray, Y: np.ndarray, h: int) -> np.ndarray:
+    """Analytic Jacobian of :func:`residuals` with respect to ``theta``, shape (N*k, P).
+
+    With ``G = 1 - A**2`` (the tanh derivative), for sample ``n`` and output ``j``::
+
+        dr[n,j]/dW1[i,m] = W2[j,i] * G[n,i] * X[n,m]
+        dr[n,j]/db1[i]   = W2[j,i] * G[n,i]
+        dr[n,j]/dW2[l,i] = (j == l) * A[n,i]
+        dr[n,j]/db2[l]   = (j == l)
+    """
+    N, d = X.shape
+    k = Y.shape[1]
+    W1, b1, W2, b2 = unpack(theta, d, h, k)
+    A = np.tanh(X @ W1.T + b1)
+    J = np.zeros((N, k, n_weights(d, h, k)))
+    i1, i2, i3 = h * d, h * d + h, h * d + h + k * h
+    dB1 = W2[None, :, :] * (1.0 - A**2)[:, None, :]                    # (N, k, h)
+    J[:, :, :i1] = (dB1[:, :, :, None] * X[:, None, None, :]).reshape(N, k, h * d)
+    J[:, :, i1:i2] = dB1
+    for j in range(k):
+        J[:, j, i2 + j * h:i2 + (j + 1) * h] = A
+        J[:, j, i3 + j] = 1.0
+    return J.reshape(N * k, -1)
+
+
+def nguyen_widrow_init(d: int, h: int, k: int, rng: np.random.Generator) -> np.ndarray:
+    """Nguyen-Widrow-like initial ``theta`` for inputs in [-1, 1].
+
+    Hidden weight rows get random directions and norm ``beta = 0.7 * h**(1/d)``; hidden biases are
+    spread evenly over ``[-beta, beta]`` (signed like the first weight of their row) so the units'
+    active regions tile the input range.  Output weights are uniform in [-0.5, 0.5], output biases 0.
+    (MATLAB's ``initnw`` follows the same idea but differs in detail.)
+    """
+    beta = 0.7 * h ** (1.0 / d)
+    W1 = rng.uniform(-1.0, 1.0, (h, d))
+    W1 *= beta / np.maximum(np.linalg.norm(W1, axis=1, keepdims=True), 1e-12)
+    spread = np.linspace(-1.0, 1.0, h) if h > 1 else np.zeros(1)
+    b1 = beta * spread * np.where(W1[:, 0] >= 0, 1.0, -1.0)
+    W2 = rng.uniform(-0.5, 0.5, (k, h))
+    return np.concatenate([W1.ravel(), b1, W2.ravel(), np.zeros(k)])
+
+
+# ----------------------------------------------------------------------------- the learner
+
+
+@dataclass
+class LMHistory:
+    """One entry per LM iteration ("epoch"), starting with the initial weights at epoch 0.
+
+    ``train_mse``/``val_mse`` are mean squared errors in the [-1, 1]-mapped output space at the
+    weights of each epoch.  ``best_epoch`` indexes these lists.  ``stop_reason`` is one of
+    ``"max_fail"``, ``"max_epochs"`` or ``"converged"`` (MINPACK's ftol/xtol/gtol test met).
+    """
+
+    train_mse: list[float] = field(default_factory=list)
+    val_mse: list[float] = field(default_factory=list)
+    best_epoch: int = 0
+    best_val_mse: float = np.inf
+    stop_reason: str = ""
+
+    @property
+    def epochs_run(self) -> int:
+        """LM iterations performed (epoch 0, the initial weights, not counted)."""
+        return max(len(self.val_mse) - 1, 0)
+
+
+class _Stop(Exception):
+    """Raised from the Jacobian callback to end ``least_squares`` early."""
+
+
+class _Monitor:
+    """Validation check at every point where MINPACK evaluates the Jacobian.
+
+    MINPACK's ``lmder`` computes the Jacobian once per outer iteration, at the newly accepted
+    weights, so each call here is one epoch in ``trainlm``'s sense.  It records the errors,
+    keeps the best-validation weights, and raises :class:`_Stop` on ``max_fail``/``max_epochs``.
+    """
+
+    def __init__(self, data, h: int, max_epochs: int, max_fail: int):
+        self.X, self.Y, self.X_val, self.Y_val = data
+        self.h, self.max_epochs, self.max_fail = h, max_epochs, max_fail
+        self.hist, self.best, self.fails, self._last = LMHistory(), None, 0, None
+
+    def jacobian(self, theta, X, Y, h):
+        if self._last is None or not np.array_equal(theta, self._last):
+            self._check(theta)
+        return jacobian(theta, X, Y, h)
+
+    def _check(self, theta) -> None:
+        self._last = theta.copy()
+        hist = self.hist
+        val = _mse(theta, self.X_val, self.Y_val, self.h)
+        hist.train_mse.append(_mse(theta, self.X, self.Y, self.h))
+        hist.val_mse.append(val)
+        if val < hist.best_val_mse:
+            self.best, hist.best_val_mse, hist.best_epoch, self.fails = theta.copy(), val, hist.epochs_run, 0
+        else:
+            self.fails += 1
+        if self.fails >= self.max_fail:
+            hist.stop_reason = "max_fail"
+        elif hist.epochs_run >= self.max_epochs:
+            hist.stop_reason = "max_epochs"
+        if hist.stop_reason:
+            raise _Stop
+
+
+def _mse(theta, X, Y, h) -> float:
+    return float(np.mean(residuals(theta, X, Y, h) ** 2))
+
+
+class LMMLPRegressor(Learner):
+    """One tanh hidden layer + linear output, trained by Levenberg-Marquardt with early stopping.
+
+    A stand-in for MATLAB's ``net = fitnet(hidden); net.trainFcn = 'trainlm'``: inputs and outputs
+    are mapped to [-1, 1] (``mapminmax``; here ``MinMaxScaler(feature_range=(-1, 1))`` fitted on
+    all of the ``X``/``y`` given to ``fit``), the weights start Nguyen-Widrow-like, and training
+    stops when the validation error has not improved for ``max_fail`` consecutive epochs, or after
+    ``max_epochs`` epochs; the best-validation weights are kept.
+
+    Parameters
+    ----------
+    hidden : int
+        Hidden units (MATLAB's ``hiddenSizes``, default 10 as in ``fitnet``).
+    max_epochs : int
+        Limit on LM iterations (``net.trainParam.epochs``).
+    max_fail : int
+        Consecutive epochs without a new best validation error before stopping
+        (``net.trainParam.max_fail``).
+    val_fraction : float
+        Used when ``fit`` gets no ``X_val``: this fraction of the training data, chosen with
+        ``seed``, becomes the validation set.  ``0``: the training error is monitored instead
+        (training then stops when it stalls for ``max_fail`` epochs, or converges).
+    mu : float
+        Recorded only (``net.trainParam.mu``); MINPACK chooses its own damping (see Notes), so
+        this value does not affect the fit.
+    seed : int
+        Seeds the initial weights and the validation split.
+
+    Attributes
+    ----------
+    theta_ : ndarray, shape (P,)
+        Best-validation weights, packed as described in the module docstring.
+    history_ : LMHistory
+        Train/validation mse per epoch.
+
+    Notes
+    -----
+    One ``least_squares(method="lm")`` call runs the whole fit; the validation check happens in the
+    Jacobian callback, which MINPACK calls once per iteration at the newly accepted weights, and
+    early stopping ends the call from there.  (Running ``least_squares`` in short warm-started
+    chunks was tried and rejected: every restart resets MINPACK's step bound, and short chunks
+    then spent their evaluations on rejected steps and returned the same weights over and over.)
+
+    Differences from MATLAB's ``trainlm`` (worth stating when a study compares numbers):
+
+    - **Damping.** ``trainlm`` solves ``(J'J + mu I) dx = -J'e`` with ``mu`` starting at
+      ``trainParam.mu`` (1e-3), divided by 10 after a successful step and multiplied by 10 after a
+      failed one.  MINPACK's LM is a trust-region variant that adapts a step bound and scales the
+      variables by the Jacobian's column norms; ``mu`` is not an input to it.  Both take one
+      accepted step per epoch, but the steps differ.
+    - **Stopping tests.** MATLAB's ``min_grad``, ``goal``, ``mu_max`` and ``time`` are not
+      implemented; MINPACK's own ftol/xtol/gtol tests (1e-8) stop a converged fit instead.
+    - **Error weighting.** Residuals are taken in the [-1, 1]-mapped output space, so each output
+      counts equally.  MATLAB by default (``performParam.normalization = 'none'``) measures mse on
+      the outputs in their original units, so wide-range outputs dominate there.
+    - **Data division.** MATLAB's default ``dividerand`` splits 70/15/15 into train/val/test; here
+      only a validation part is split off (the test set is the study's business).  The scaling
+      is fitted on the ``X``/``y`` passed to ``fit`` (an internally split validation part
+      included, as MATLAB does; an explicit ``X_val`` is not used for the scaling).
+    - **Initialisation** is Nguyen-Widrow-like (:func:`nguyen_widrow_init`), not ``initnw``'s exact
+      recipe, and draws from numpy rather than MATLAB's RNG, so no run matches MATLAB bit for bit.
+    - **Cost.** MINPACK factorises the full (N*k, P) Jacobian by a (non-blocked) QR every
+      iteration; for 3400 samples x 3 outputs and 103 weights that is about 0.05 s per epoch.
+    """
+
+    def __init__(self, hidden: int = 10, max_epochs: int = 1000, max_fail: int = 6, val_fraction: float = 0.15,
+                 mu: float = 1e-3, seed: int = 0):
+        self.hidden = hidden
+        self.max_epochs = max_epochs
+        self.max_fail = max_fail
+        self.val_fraction = val_fraction
+        self.mu = mu
+        self.seed = seed
+
+    def _make_x_scaler(self):
+        return MinMaxScaler(feature_range=(-1, 1))
+
+    def _make_y_scaler(self):
+        return MinMaxScaler(feature_range=(-1, 1))
+
+    def _check_params(self) -> None:
+        for name in ("hidden", "max_epochs", "max_fail"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise ValueError(f"{name} must be an int >= 1, got {value!r}")
+        if not 0 <= self.val_fraction < 1:
+            raise ValueError(f"val_fraction must be in [0, 1), got {self.val_fraction!r}")
+        if not self.mu > 0:
+            raise ValueError(f"mu must be > 0, got {self.mu!r}")
+
+    def _split(self, X, Y, X_val, Y_val):
+        """Training and validation arrays (the validation pair may be the training pair itself)."""
+        if X_val is not None:
+            return X, Y, X_val, Y_val
+        if self.val_fraction == 0:
+            return X, Y, X, Y
+        fit_idx, val_idx = split_indices(len(X), (1 - self.val_fraction, self.val_fraction), self.seed)
+        if len(fit_idx) == 0 or len(val_idx) == 0:
+            raise ValueError(f"val_fraction={self.val_fraction} leaves an empty train or validation part "
+                             f"of {len(X)} samples; pass X_val/y_val explicitly")
+        return X[fit_idx], Y[fit_idx], X[val_idx], Y[val_idx]
+
+    def _fit(self, X, Y, X_val, Y_val):
+        self._check_params()
+        data = self._split(X, Y, X_val, Y_val)
+        X, Y = data[0], data[1]
+        h, (n, d), k = int(self.hidden), X.shape, Y.shape[1]
+        P = n_weights(d, h, k)
+        if n * k < P:
+            raise ValueError(f"Levenberg-Marquardt needs at least as many residuals as weights: {n} training "
+                             f"samples x {k} outputs = {n * k} < {P} weights; use fewer hidden units or more data")
+        theta0 = nguyen_widrow_init(d, h, k, np.random.default_rng(self.seed))
+        monitor = _Monitor(data, h, self.max_epochs, self.max_fail)
+        try:
+            res = least_squares(residuals, theta0, jac=monitor.jacobian, method="lm", args=(X, Y, h),
+                                max_nfev=100 * (self.max_epochs + 1))
+        except _Stop:
+            pass
+        else:  # MINPACK stopped by itself: record its final point too
+            monitor.hist.stop_reason = "converged" if res.status > 0 else "max_epochs"
+            if monitor._last is None or not np.array_equal(res.x, monitor._last):
+                try:
+                    monitor._check(res.x)
+                except _Stop:
+                    pass
+        self.theta_, self.history_, self._shape = monitor.best, monitor.hist, (d, h, k)
+
+    def _predict(self, X):
+        return forward(self.theta_, X, self._shape[1], self._shape[2])[1]
+
+    @property
+    def n_parameters(self) -> int:
+        """Number of weights and biases, ``h*d + h + k*h + k``."""
+        self._check_fitted()
+        return self.theta_.size

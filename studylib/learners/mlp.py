@@ -1,0 +1,113 @@
+"""A torch feed-forward network with the fit/predict shape, trained by :func:`studylib.trainer.train`."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import torch
+from torch import nn
+
+from ..trainer import TrainConfig, set_seed, train
+from .base import Learner
+
+__all__ = ["MLPRegressor", "ACTIVATIONS", "build_mlp"]
+
+ACTIVATIONS: dict[str, type[nn.Module]] = {
+    "relu": nn.ReLU,
+    "tanh": nn.Tanh,
+    "leaky_relu": nn.LeakyReLU,
+    "softplus": nn.Softplus,
+}
+
+
+def _check_hidden(hidden) -> tuple[int, ...]:
+    sizes = (hidden,) if isinstance(hidden, (int, np.integer)) else tuple(hidden)
+    for h in sizes:
+        if isinstance(h, bool) or not isinstance(h, (int, np.integer)) or h < 1:
+            raise ValueError(f"hidden must be a positive int or a sequence of positive ints, got {hidden!r}")
+    return tuple(int(h) for h in sizes)
+
+
+def _activation(name: str) -> type[nn.Module]:
+    if name not in ACTIVATIONS:
+        raise ValueError(f"unknown activation {name!r}; accepted: {', '.join(ACTIVATIONS)}")
+    return ACTIVATIONS[name]
+
+
+def build_mlp(n_in: int, hidden, n_out: int, activation: str = "relu") -> nn.Sequential:
+    """``Linear -> act`` for each hidden size, then a linear output layer (torch default init).
+
+    Parameters
+    ----------
+    n_in, n_out : int
+        Input and output sizes.
+    hidden : int or sequence of int
+        Hidden layer sizes; ``()`` gives a purely linear model.
+    activation : str
+        One of ``ACTIVATIONS``.
+    """
+    act = _activation(activation)
+    layers, width = [], n_in
+    for h in _check_hidden(hidden):
+        layers += [nn.Linear(width, h), act()]
+        width = h
+    layers.append(nn.Linear(width, n_out))
+    return nn.Sequential(*layers)
+
+
+class MLPRegressor(Learner):
+    """Feed-forward regressor: z-scored inputs, hidden layers with ``activation``, linear output.
+
+    Parameters
+    ----------
+    hidden : int or tuple of int
+        Hidden layer sizes, e.g. ``(64,)`` or ``(128, 128)``.
+    activation : {"relu", "tanh", "leaky_relu", "softplus"}
+        Applied after every hidden layer (not after the output layer).
+    scale_X : bool
+        Z-score inputs with a ``StandardScaler`` fitted on the training ``X``.
+    scale_y : bool
+        Z-score targets too (predictions are mapped back).  Helps when outputs differ in scale.
+    config : TrainConfig, optional
+        Optimisation settings (default ``TrainConfig()``).  Its ``seed`` is replaced by ``seed``.
+    seed : int
+        Seeds the weight initialisation (``set_seed(seed)`` before building the net) and the
+        training (``config.seed``), so one number fixes the whole fit.
+
+    Attributes
+    ----------
+    model_ : nn.Sequential
+        The trained network (float32, CPU), in eval mode, holding the best-validation weights.
+    history_ : studylib.trainer.History
+        Losses per epoch, in the scaled units the network sees.
+    """
+
+    def __init__(self, hidden=(64,), activation: str = "relu", scale_X: bool = True, scale_y: bool = False,
+                 config: TrainConfig | None = None, seed: int = 0):
+        self.hidden = hidden
+        self.activation = activation
+        self.scale_X = scale_X
+        self.scale_y = scale_y
+        self.config = config
+        self.seed = seed
+
+    def _fit(self, X, Y, X_val, Y_val):
+        config = TrainConfig() if self.config is None else self.config
+        config = replace(config, seed=self.seed)
+        _activation(self.activation)  # fail before seeding/building on a bad name
+        set_seed(self.seed)
+        self.model_ = build_mlp(X.shape[1], self.hidden, Y.shape[1], self.activation)
+        self.history_ = train(self.model_, X, Y, config, X_val, Y_val)
+        self.model_.eval()
+
+    @torch.no_grad()
+    def _predict(self, X):
+        self.model_.eval()
+        return self.model_(torch.as_tensor(X, dtype=torch.float32)).numpy().astype(float)
+
+    @property
+    def n_parameters(self) -> int:
+        """Number of trainable weights and biases of the fitted network."""
+        self._check_fitted()
+        return sum(p.numel() for p in self.model_.parameters() if p.requires_grad)

@@ -1,0 +1,358 @@
+"""The one training loop every study uses for torch models, plus seeding and data splits.
+
+A study builds its own ``nn.Module`` (initialisation is the caller's business), describes the
+optimisation with a :class:`TrainConfig` and calls :func:`train`, which returns a :class:`History`.
+:func:`train` is deterministic: the same initial weights and the same config give bit-identical
+weights and losses (on the same machine and torch build).
+
+Example::
+
+    set_seed(0)
+    model = nn.Sequential(nn.Linear(6, 64), nn.ReLU(), nn.Linear(64, 3))
+    hist = train(model, X, y, TrainConfig(epochs=200, lr_schedule=((0, 1e-3), (100, 1e-4))))
+    hist.best_epoch, hist.best_val_loss
+"""
+
+from __future__ import annotations
+
+import math
+import random
+import warnings
+from dataclasses import dataclass, field, replace
+from typing import Callable, Sequence
+
+import numpy as np
+import torch
+from torch import nn
+from .progress import tqdm
+
+__all__ = ["set_seed", "TrainConfig", "History", "train", "split_indices", "train_seeds"]
+
+
+def set_seed(seed: int) -> None:
+    """Seed python's ``random``, numpy's global generator and torch's global generator.
+
+    Studies that need independent streams should still pass explicit generators; this only fixes
+    the global state (e.g. before building a model so its initial weights are reproducible).
+    """
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+        raise ValueError(f"seed must be a non-negative int, got {seed!r}")
+    seed = int(seed)
+    random.seed(seed)
+    np.random.seed(seed % 2**32)
+    torch.manual_seed(seed)
+
+
+# ----------------------------------------------------------------------------- config / history
+
+
+@dataclass
+class TrainConfig:
+    """How :func:`train` optimises a model.
+
+    Parameters
+    ----------
+    epochs : int
+        Maximum number of passes over the training set.
+    batch_size : int
+        Mini-batch size (the last batch of an epoch may be smaller).
+    lr : float
+        Adam learning rate, used until the first ``lr_schedule`` entry applies.
+    lr_schedule : tuple of (epoch, lr) pairs
+        Piecewise-constant schedule: from ``epoch`` (0-based) on, use ``lr``.  Epochs must be
+        strictly increasing.  ``()`` means a constant ``lr``.  Example: ``((0, 1e-3), (100, 1e-4))``.
+    weight_decay : float
+        Adam's L2 penalty (``torch.optim.Adam(weight_decay=...)``, i.e. added to the gradient,
+        not decoupled AdamW).
+    val_fraction : float
+        Fraction of the training data held out for validation when no explicit validation set
+        is given, in ``[0, 1)``.  ``0`` validates on the training data itself.
+    patience : int or None
+        ``None``: run all epochs (the best-validation weights are still restored at the end).
+        An int: stop after that many consecutive epochs without a new best validation loss.
+    seed : int
+        Seeds the mini-batch shuffling, the validation split and torch's RNG inside ``train``
+        (e.g. dropout).  It does not initialise the model.
+    progress : bool
+        Show a tqdm progress bar over epochs.
+    desc : str
+        Progress-bar label.
+    """
+
+    epochs: int = 1000
+    batch_size: int = 32
+    lr: float = 1e-3
+    lr_schedule: tuple = ()
+    weight_decay: float = 0.0
+    val_fraction: float = 0.15
+    patience: int | None = None
+    seed: int = 0
+    progress: bool = True
+    desc: str = "train"
+
+    def __post_init__(self):
+        _require_int("epochs", self.epochs, minimum=1)
+        _require_int("batch_size", self.batch_size, minimum=1)
+        _require_int("seed", self.seed, minimum=0)
+        if self.patience is not None:
+            _require_int("patience", self.patience, minimum=1)
+        if not (self.lr > 0 and math.isfinite(self.lr)):
+            raise ValueError(f"TrainConfig.lr must be a positive finite number, got {self.lr!r}")
+        if not self.weight_decay >= 0:
+            raise ValueError(f"TrainConfig.weight_decay must be >= 0, got {self.weight_decay!r}")
+        if not 0 <= self.val_fraction < 1:
+            raise ValueError(f"TrainConfig.val_fraction must be in [0, 1), got {self.val_fraction!r}")
+        self.lr_schedule = _check_schedule(self.lr_schedule)
+
+    def lr_at(self, epoch: int) -> float:
+        """Learning rate in effect during ``epoch`` (0-based)."""
+        lr = self.lr
+        for start, value in self.lr_schedule:
+            if epoch >= start:
+                lr = value
+        return lr
+
+
+def _require_int(name: str, value, minimum: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"TrainConfig.{name} must be an int >= {minimum}, got {value!r}")
+
+
+def _check_schedule(schedule) -> tuple[tuple[int, float], ...]:
+    """Validate an lr schedule and return it as a tuple of ``(int, float)`` pairs."""
+    pairs = []
+    for entry in schedule:
+        if len(entry) != 2:
+            raise ValueError(f"TrainConfig.lr_schedule entries must be (epoch, lr) pairs, got {entry!r}")
+        epoch, lr = entry
+        if isinstance(epoch, bool) or not isinstance(epoch, (int, np.integer)) or epoch < 0:
+            raise ValueError(f"TrainConfig.lr_schedule epoch must be an int >= 0, got {epoch!r}")
+        if not (lr > 0 and math.isfinite(lr)):
+            raise ValueError(f"TrainConfig.lr_schedule lr must be positive and finite, got {lr!r}")
+        pairs.append((int(epoch), float(lr)))
+    epochs = [e for e, _ in pairs]
+    if any(b <= a for a, b in zip(epochs, epochs[1:])):
+        raise ValueError(f"TrainConfig.lr_schedule epochs must be strictly increasing, got {epochs}")
+    return tuple(pairs)
+
+
+@dataclass
+class History:
+    """What happened during :func:`train`; every list has one entry per epoch run.
+
+    ``best_epoch`` is 0-based (``-1`` if no finite validation loss was ever seen), and
+    ``best_val_loss`` is the validation loss of the weights left in the model.
+    """
+
+    train_loss: list[float] = field(default_factory=list)
+    val_loss: list[float] = field(default_factory=list)
+    best_epoch: int = -1
+    best_val_loss: float = math.inf
+    epochs_run: int = 0
+    lr: list[float] = field(default_factory=list)
+    stopped_early: bool = False
+
+
+# ----------------------------------------------------------------------------- splits
+
+
+def split_indices(n: int, fractions: Sequence[float] = (0.7, 0.15, 0.15), seed: int = 0) -> tuple[np.ndarray, ...]:
+    """Randomly partition ``range(n)`` into parts of the given fractions.
+
+    Parameters
+    ----------
+    n : int
+        Number of samples.
+    fractions : sequence of float
+        Non-negative fractions summing to 1, one per part.  Part sizes are
+        ``round(cumsum(fractions) * n)`` differences, so they always add up to ``n``.
+    seed : int
+        Seed of the permutation (``numpy.random.default_rng``).
+
+    Returns
+    -------
+    tuple of ndarray
+        One sorted int array per fraction; together they hold every index exactly once.
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise ValueError(f"n must be a non-negative int, got {n!r}")
+    fr = np.asarray(fractions, dtype=float)
+    if fr.ndim != 1 or fr.size == 0:
+        raise ValueError(f"fractions must be a non-empty 1-D sequence, got {fractions!r}")
+    if np.any(fr < 0) or not np.isclose(fr.sum(), 1.0):
+        raise ValueError(f"fractions must be non-negative and sum to 1, got {tuple(fr)} (sum {fr.sum():g})")
+    bounds = np.round(np.cumsum(fr) * n).astype(int)
+    bounds[-1] = n
+    perm = np.random.default_rng(seed).permutation(n)
+    parts = np.split(perm, bounds[:-1])
+    return tuple(np.sort(p) for p in parts)
+
+
+# ----------------------------------------------------------------------------- training
+
+
+def _as_tensor(a, name: str, device) -> torch.Tensor:
+    if isinstance(a, torch.Tensor):
+        t = a.detach()
+    else:
+        t = torch.as_tensor(np.asarray(a))
+    if t.ndim == 0:
+        raise ValueError(f"{name} must have a sample axis, got a scalar")
+    return t.to(device=device, dtype=torch.float32)
+
+
+def _prepare_data(X, y, X_val, y_val, config: TrainConfig, device):
+    """Tensors for training and validation, splitting off ``config.val_fraction`` if needed."""
+    X, y = _as_tensor(X, "X", device), _as_tensor(y, "y", device)
+    if X.shape[0] != y.shape[0]:
+        raise ValueError(f"X has {X.shape[0]} samples but y has {y.shape[0]}")
+    if X.shape[0] == 0:
+        raise ValueError("X is empty")
+    if (X_val is None) != (y_val is None):
+        raise ValueError("give both X_val and y_val, or neither")
+    if X_val is not None:
+        X_val, y_val = _as_tensor(X_val, "X_val", device), _as_tensor(y_val, "y_val", device)
+        if X_val.shape[0] != y_val.shape[0]:
+            raise ValueError(f"X_val has {X_val.shape[0]} samples but y_val has {y_val.shape[0]}")
+        if X_val.shape[0] == 0:
+            raise ValueError("X_val is empty")
+        return X, y, X_val, y_val
+    if config.val_fraction == 0:
+        return X, y, X, y
+    fit_idx, val_idx = split_indices(X.shape[0], (1 - config.val_fraction, config.val_fraction), config.seed)
+    if len(fit_idx) == 0 or len(val_idx) == 0:
+        raise ValueError(
+            f"val_fraction={config.val_fraction} leaves an empty train or validation part "
+            f"of {X.shape[0]} samples; pass X_val/y_val explicitly")
+    fit_idx, val_idx = torch.as_tensor(fit_idx, device=device), torch.as_tensor(val_idx, device=device)
+    return X[fit_idx], y[fit_idx], X[val_idx], y[val_idx]
+
+
+def _check_shapes(pred: torch.Tensor, target: torch.Tensor) -> None:
+    if pred.shape != target.shape:
+        raise ValueError(
+            f"model output shape {tuple(pred.shape)} does not match target shape {tuple(target.shape)}; "
+            "reshape y (e.g. y.reshape(-1, 1) for a 1-output model) or pass a loss_fn that handles it")
+
+
+def _run_epoch(model, opt, X, y, loss_fn, batch_size: int, gen: torch.Generator) -> float:
+    """One shuffled pass; returns the sample-weighted mean of the mini-batch losses."""
+    model.train()
+    n = X.shape[0]
+    perm = torch.randperm(n, generator=gen).to(X.device)
+    total = 0.0
+    for start in range(0, n, batch_size):
+        idx = perm[start:start + batch_size]
+        opt.zero_grad(set_to_none=True)
+        loss = loss_fn(model(X[idx]), y[idx])
+        loss.backward()
+        opt.step()
+        total += loss.item() * len(idx)
+    return total / n
+
+
+@torch.no_grad()
+def _evaluate(model, X, y, loss_fn) -> float:
+    model.eval()
+    loss = loss_fn(model(X), y).item()
+    model.train()
+    return loss
+
+
+def _snapshot(model: nn.Module) -> dict[str, torch.Tensor]:
+    return {k: v.detach().clone() for k, v in model.state_dict().items()}
+
+
+def train(model: nn.Module, X, y, config: TrainConfig | None = None, X_val=None, y_val=None,
+          loss_fn: Callable[[torch.Tensor, torch.Tensor], torch.Tensor] | None = None) -> History:
+    """Train ``model`` in place with Adam on mini-batches; restore its best-validation weights.
+
+    Parameters
+    ----------
+    model : nn.Module
+        Already initialised; its weights are updated in place.
+    X : array or tensor, shape (N, ...)
+        Inputs (converted to float32 on the model's device).
+    y : array or tensor, shape (N, ...)
+        Targets; with the default loss the model output must have exactly this shape.
+    config : TrainConfig, optional
+        Defaults to ``TrainConfig()``.
+    X_val, y_val : array or tensor, shape (M, ...), optional
+        Explicit validation set.  Without it, ``config.val_fraction`` of ``X`` is held out
+        (chosen with ``config.seed``), or the training data is used if that fraction is 0.
+    loss_fn : callable, optional
+        ``loss_fn(pred, target) -> scalar tensor``; default mean squared error.
+
+    Returns
+    -------
+    History
+        Per-epoch losses and learning rates, and the best epoch.  ``train_loss[e]`` is the mean of
+        the mini-batch losses during epoch ``e``; ``val_loss[e]`` is the full validation loss after it.
+    """
+    config = TrainConfig() if config is None else config
+    params = list(model.parameters())
+    if not params:
+        raise ValueError("model has no parameters to train")
+    device = params[0].device
+    X, y, X_val, y_val = _prepare_data(X, y, X_val, y_val, config, device)
+    check_shapes = loss_fn is None
+    loss_fn = nn.functional.mse_loss if loss_fn is None else loss_fn
+    if check_shapes:
+        with torch.no_grad():
+            model.eval()
+            _check_shapes(model(X[:1]), y[:1])
+            model.train()
+
+    opt = torch.optim.Adam(params, lr=config.lr_at(0), weight_decay=config.weight_decay)
+    gen = torch.Generator().manual_seed(config.seed)
+    hist, best_state, since_best = History(), None, 0
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(config.seed)  # dropout etc. inside train, without touching the caller's RNG
+        bar = tqdm(range(config.epochs), desc=config.desc, disable=not config.progress)
+        for epoch in bar:
+            lr = config.lr_at(epoch)
+            for group in opt.param_groups:
+                group["lr"] = lr
+            train_loss = _run_epoch(model, opt, X, y, loss_fn, config.batch_size, gen)
+            val_loss = _evaluate(model, X_val, y_val, loss_fn)
+            hist.train_loss.append(train_loss)
+            hist.val_loss.append(val_loss)
+            hist.lr.append(lr)
+            hist.epochs_run = epoch + 1
+            if val_loss < hist.best_val_loss:
+                hist.best_val_loss, hist.best_epoch, since_best = val_loss, epoch, 0
+                best_state = _snapshot(model)
+            else:
+                since_best += 1
+            bar.set_postfix(train=f"{train_loss:.4g}", val=f"{val_loss:.4g}", refresh=False)
+            if config.patience is not None and since_best >= config.patience:
+                hist.stopped_early = True
+                break
+        bar.close()
+    if best_state is None:
+        warnings.warn("validation loss was never finite; keeping the last weights", RuntimeWarning)
+    else:
+        model.load_state_dict(best_state)
+    model.train()
+    return hist
+
+
+def train_seeds(make_model: Callable[[int], nn.Module], X, y, config: TrainConfig, seeds: Sequence[int],
+                **kw) -> list[tuple[nn.Module, History]]:
+    """Train one fresh model per seed.
+
+    For each seed: ``set_seed(seed)``, ``model = make_model(seed)``, then
+    ``train(model, X, y, config with seed=seed, **kw)`` (``kw``: ``X_val``, ``y_val``, ``loss_fn``).
+
+    Returns
+    -------
+    list of (model, History)
+        In the order of ``seeds``.
+    """
+    results = []
+    for seed in seeds:
+        set_seed(seed)
+        model = make_model(seed)
+        cfg = replace(config, seed=int(seed), desc=f"{config.desc} seed={seed}")
+        results.append((model, train(model, X, y, cfg, **kw)))
+    return results

@@ -1,0 +1,232 @@
+"""Tests for studylib.learners: fits, parameter counts, the LM Jacobian, RBF interpolation, shapes."""
+
+import numpy as np
+import pytest
+from sklearn.exceptions import NotFittedError
+
+from studylib.learners import LMMLPRegressor, MLPRegressor, RBFRegressor
+from studylib.learners.lm_mlp import jacobian, n_weights, residuals
+from studylib.learners.rbf import gaussian_design
+from studylib.trainer import TrainConfig
+
+
+def _smooth_2d(X):
+    return np.sin(2 * X[:, 0]) * np.cos(X[:, 1])
+
+
+def _uniform(n, d, seed, lo=-1.0, hi=1.0):
+    return np.random.default_rng(seed).uniform(lo, hi, (n, d))
+
+
+def _rmse(a, b):
+    return float(np.sqrt(np.mean((np.asarray(a) - np.asarray(b)) ** 2)))
+
+
+def _quick(name):
+    """Small, fast instances of every learner (for the shape/validation tests)."""
+    return {
+        "mlp": MLPRegressor(hidden=(8,), config=TrainConfig(epochs=2, progress=False)),
+        "lm": LMMLPRegressor(hidden=3, max_epochs=5),
+        "rbf": RBFRegressor(n_centers=10),
+    }[name]
+
+
+LEARNERS = ["mlp", "lm", "rbf"]
+
+
+# ----------------------------------------------------------------------------- MLPRegressor
+
+
+def test_mlp_fits_sine():
+    X = np.linspace(-3, 3, 200)[:, None]
+    cfg = TrainConfig(epochs=150, batch_size=20, lr=1e-2, lr_schedule=((100, 3e-3),), progress=False)
+    m = MLPRegressor(hidden=(32,), activation="tanh", config=cfg).fit(X, np.sin(X[:, 0]))
+    Xt = np.linspace(-2.9, 2.9, 57)[:, None]
+    pred = m.predict(Xt)
+    assert pred.shape == (57,)
+    assert _rmse(pred, np.sin(Xt[:, 0])) < 0.05
+
+
+def test_mlp_fits_two_outputs():
+    X = _uniform(400, 2, seed=0)
+    Y = np.stack([_smooth_2d(X), 0.5 * X[:, 0] * X[:, 1]], axis=1)
+    cfg = TrainConfig(epochs=100, batch_size=32, lr=1e-2, lr_schedule=((70, 2e-3),), progress=False)
+    m = MLPRegressor(hidden=(32, 32), activation="tanh", config=cfg).fit(X, Y)
+    Xt = _uniform(200, 2, seed=1)
+    pred = m.predict(Xt)
+    assert pred.shape == (200, 2)
+    assert _rmse(pred[:, 0], _smooth_2d(Xt)) < 0.08 and _rmse(pred[:, 1], 0.5 * Xt[:, 0] * Xt[:, 1]) < 0.08
+
+
+@pytest.mark.parametrize("hidden, expected", [((64,), 6 * 64 + 64 + 64 * 3 + 3),
+                                              ((32, 16), 6 * 32 + 32 + 32 * 16 + 16 + 16 * 3 + 3),
+                                              ((), 6 * 3 + 3)])
+def test_mlp_parameter_count(hidden, expected):
+    X, Y = _uniform(20, 6, seed=0), _uniform(20, 3, seed=1)
+    m = MLPRegressor(hidden=hidden, config=TrainConfig(epochs=1, progress=False)).fit(X, Y)
+    assert m.n_parameters == expected
+    assert (6 * 64 + 64 + 64 * 3 + 3) == 643  # the figure quoted in the spec
+
+
+def test_mlp_activation_goes_after_hidden_layers_only():
+    X, Y = _uniform(20, 2, seed=0), _uniform(20, 1, seed=1)
+    m = MLPRegressor(hidden=(4, 4), activation="softplus", config=TrainConfig(epochs=1, progress=False)).fit(X, Y)
+    kinds = [type(layer).__name__ for layer in m.model_]
+    assert kinds == ["Linear", "Softplus", "Linear", "Softplus", "Linear"]
+
+
+def test_mlp_unknown_activation_lists_accepted_names():
+    with pytest.raises(ValueError, match="relu.*tanh.*leaky_relu.*softplus"):
+        MLPRegressor(activation="sigmoidish", config=TrainConfig(epochs=1, progress=False)).fit(
+            _uniform(10, 2, 0), _uniform(10, 1, 1))
+
+
+def test_mlp_seed_controls_the_fit():
+    X, y = _uniform(60, 2, seed=0), _smooth_2d(_uniform(60, 2, seed=0))
+    cfg = TrainConfig(epochs=3, progress=False)
+    a = MLPRegressor(hidden=(8,), config=cfg, seed=5).fit(X, y).predict(X)
+    b = MLPRegressor(hidden=(8,), config=cfg, seed=5).fit(X, y).predict(X)
+    c = MLPRegressor(hidden=(8,), config=cfg, seed=6).fit(X, y).predict(X)
+    assert np.array_equal(a, b) and not np.allclose(a, c)
+    # the learner's seed also replaces config.seed, so one number fixes the whole fit
+    d = MLPRegressor(hidden=(8,), config=TrainConfig(epochs=3, progress=False, seed=99), seed=5).fit(X, y).predict(X)
+    assert np.array_equal(a, d)
+
+
+def test_mlp_scale_y_predicts_in_original_units():
+    X = np.linspace(-1, 1, 100)[:, None]
+    y = 1000.0 + 500.0 * X[:, 0]  # far from zero: only right if the y scaling is undone
+    cfg = TrainConfig(epochs=60, batch_size=20, lr=1e-2, progress=False)
+    m = MLPRegressor(hidden=(8,), activation="tanh", scale_y=True, config=cfg).fit(X, y)
+    assert _rmse(m.predict(X), y) < 25.0  # 5 % of y's spread
+
+
+# ----------------------------------------------------------------------------- LMMLPRegressor
+
+
+def test_lm_analytic_jacobian_matches_finite_differences():
+    rng = np.random.default_rng(0)
+    d, h, k, n = 3, 4, 2, 15
+    X, Y = rng.normal(size=(n, d)), rng.normal(size=(n, k))
+    theta = rng.normal(size=n_weights(d, h, k))
+    J = jacobian(theta, X, Y, h)
+    assert J.shape == (n * k, n_weights(d, h, k))
+    eps = 1e-6
+    J_fd = np.empty_like(J)
+    for p in range(theta.size):
+        step = np.zeros_like(theta)
+        step[p] = eps
+        J_fd[:, p] = (residuals(theta + step, X, Y, h) - residuals(theta - step, X, Y, h)) / (2 * eps)
+    np.testing.assert_allclose(J, J_fd, rtol=1e-6, atol=1e-8)
+
+
+def test_lm_fits_smooth_2d_function():
+    X = _uniform(300, 2, seed=0, lo=-1.5, hi=1.5)
+    m = LMMLPRegressor(hidden=10, max_epochs=200, seed=0).fit(X, _smooth_2d(X))
+    Xt = _uniform(300, 2, seed=1, lo=-1.4, hi=1.4)
+    assert _rmse(m.predict(Xt), _smooth_2d(Xt)) < 0.01  # y spans about [-1, 1]
+    assert m.n_parameters == 10 * 2 + 10 + 10 + 1
+
+
+def test_lm_early_stopping_keeps_best_validation_weights():
+    rng = np.random.default_rng(0)
+    X = rng.uniform(-1, 1, (50, 1))
+    y = np.sin(3 * X[:, 0]) + rng.normal(0, 0.3, 50)  # noisy: 10 tanh units (31 weights) overfit it
+    Xv = np.linspace(-1, 1, 80)[:, None]
+    yv = np.sin(3 * Xv[:, 0])
+    m = LMMLPRegressor(hidden=10, max_epochs=300, max_fail=6, seed=0).fit(X, y, Xv, yv)
+    h = m.history_
+    assert h.stop_reason == "max_fail" and h.epochs_run < 300
+    assert h.best_epoch == h.epochs_run - 6
+    assert h.val_mse[-1] > h.best_val_mse == min(h.val_mse)
+    # the kept weights are the best ones: recompute their validation mse in the mapped space
+    sc = m.y_scaler_
+    mse = np.mean((sc.transform(m.predict(Xv)[:, None]) - sc.transform(yv[:, None])) ** 2)
+    assert mse == pytest.approx(h.best_val_mse, rel=1e-9)
+
+
+def test_lm_too_many_weights_for_the_data_is_an_error():
+    X, y = _uniform(12, 3, seed=0), _uniform(12, 1, seed=1)
+    with pytest.raises(ValueError, match="residuals"):
+        LMMLPRegressor(hidden=10).fit(X, y)
+
+
+# ----------------------------------------------------------------------------- RBFRegressor
+
+
+def test_rbf_with_every_training_point_as_centre_interpolates():
+    X = _uniform(60, 2, seed=0)
+    y = _smooth_2d(X)
+    m = RBFRegressor(n_centers=60, centers="random", ridge=0.0).fit(X, y)
+    assert np.max(np.abs(m.predict(X) - y)) < 1e-6
+    assert m.centers_.shape == (60, 2)
+
+
+def test_rbf_generalises_on_smooth_function():
+    X = _uniform(500, 2, seed=0)
+    m = RBFRegressor(n_centers=40, centers="kmeans", seed=0).fit(X, _smooth_2d(X))
+    Xt = _uniform(200, 2, seed=1, lo=-0.95, hi=0.95)
+    assert _rmse(m.predict(Xt), _smooth_2d(Xt)) < 0.03
+    assert m.spread_ > 0 and m.n_parameters == 41
+
+
+def test_rbf_ridge_shrinks_the_weights():
+    X = _uniform(100, 2, seed=0)
+    y = _smooth_2d(X)
+    small = RBFRegressor(n_centers=30, ridge=1e-10).fit(X, y)
+    big = RBFRegressor(n_centers=30, ridge=10.0).fit(X, y)
+    assert np.linalg.norm(big.coef_) < 0.5 * np.linalg.norm(small.coef_)
+
+
+def test_rbf_gaussian_width_and_default_spread():
+    # centres on the corners of a 2x2 square: the nearest other centre is 2 away for each
+    X = np.array([[-1.0, -1.0], [-1.0, 1.0], [1.0, -1.0], [1.0, 1.0]])
+    m = RBFRegressor(n_centers=4, centers="random", scale_X=False, ridge=0.0).fit(X, np.arange(4.0))
+    assert m.spread_ == pytest.approx(2.0)
+    phi = gaussian_design(np.array([[-1.0, 1.0]]), np.array([[-1.0, -1.0]]), m.spread_)  # one spread apart
+    assert phi[0, 0] == pytest.approx(np.exp(-0.5))
+    assert RBFRegressor(n_centers=4, spread=0.7, scale_X=False).fit(X, np.arange(4.0)).spread_ == 0.7
+
+
+def test_rbf_too_many_centres_is_an_error():
+    with pytest.raises(ValueError, match="n_centers"):
+        RBFRegressor(n_centers=20).fit(_uniform(10, 2, 0), _uniform(10, 1, 1))
+
+
+def test_rbf_unknown_centre_method_is_an_error():
+    with pytest.raises(ValueError, match="kmeans"):
+        RBFRegressor(n_centers=5, centers="grid").fit(_uniform(10, 2, 0), _uniform(10, 1, 1))
+
+
+# ----------------------------------------------------------------------------- the shared contract
+
+
+@pytest.mark.parametrize("name", LEARNERS)
+@pytest.mark.parametrize("y_shape", [(60,), (60, 1), (60, 2)])
+def test_predict_follows_y_ndim(name, y_shape):
+    X = _uniform(60, 2, seed=0)
+    y = _uniform(60, 2, seed=1)[:, 0] if len(y_shape) == 1 else _uniform(60, y_shape[1], seed=1)
+    pred = _quick(name).fit(X, y).predict(_uniform(7, 2, seed=2))
+    assert pred.shape == (7,) + y_shape[1:]
+
+
+@pytest.mark.parametrize("name", LEARNERS)
+def test_predict_rejects_wrong_X_shape(name):
+    m = _quick(name).fit(_uniform(60, 2, seed=0), _uniform(60, 1, seed=1))
+    with pytest.raises(ValueError, match="features"):
+        m.predict(_uniform(5, 3, seed=2))
+    with pytest.raises(ValueError, match="2-D"):
+        m.predict(np.zeros(5))
+
+
+@pytest.mark.parametrize("name", LEARNERS)
+def test_fit_rejects_bad_inputs(name):
+    X, y = _uniform(60, 2, seed=0), _uniform(60, 1, seed=1)
+    with pytest.raises(ValueError, match="samples"):
+        _quick(name).fit(X, y[:-1])
+    with pytest.raises(ValueError, match="both"):
+        _quick(name).fit(X, y, X_val=X)
+    with pytest.raises(ValueError, match="NaN"):
+        _quick(name).fit(np.where(X > 0.9, np.nan, X), y)
+    with pytest.raises(NotFittedError):
+        _quick(name).predict(X)
