@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 
 from . import runner, studies
@@ -30,6 +31,12 @@ def _list(_args) -> int:
 
 
 def _run(args) -> int:
+    if not args.quiet:  # echo the notebooks' own output (papermill logs it at INFO)
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("%(message)s"))
+        log = logging.getLogger("papermill")
+        log.addHandler(handler)
+        log.setLevel(logging.INFO)
     overrides = {}
     for name, value in args.param or []:
         overrides[name] = parse_cli_value(value)

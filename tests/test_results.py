@@ -1,0 +1,78 @@
+"""The results contract: schema, scorecard rendering and the figures index."""
+
+import json
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from studylib import results  # noqa: E402
+
+
+def _run(tmp_path):
+    run = results.Run("demo_study", {"profile": "ci", "seed": 0}, tmp_path / "demo_study")
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1])
+    run.figure(fig, "fig1")
+    plt.close(fig)
+    md = run.table("table1", ("model", "rmse"), [("a", 0.123456789), ("b", 1.0)], caption="Table 1")
+    run.metrics["rmse"] = np.float64(0.5)
+    run.metrics["per_joint"] = np.array([0.1, 0.2])
+    run.timings["train_s"] = 1.5
+    run.claim("c1", "a holds", 0.1, 0.11, True, "close")
+    run.claim("c2", "b fails", 1.0, 2.0, False, "plant differs")
+    return run, md
+
+
+def test_run_writes_valid_results(tmp_path):
+    run, md = _run(tmp_path)
+    path = run.save()
+    doc = results.load(path)
+    assert doc["figures"] == ["fig1.png", "fig1.pdf"] and doc["tables"] == ["table1.csv", "table1.md"]
+    assert doc["metrics"] == {"rmse": 0.5, "per_joint": [0.1, 0.2]}
+    assert [c["holds"] for c in doc["claims"]] == [True, False]
+    assert (tmp_path / "demo_study" / "fig1.png").stat().st_size > 0
+    assert (tmp_path / "demo_study" / "table1.csv").read_text().splitlines() == ["model,rmse", "a,0.123457", "b,1"]
+    assert "| a | 0.1235 |" in md and md._repr_markdown_() == md
+
+
+def test_figures_are_byte_identical_on_rerun(tmp_path):
+    a, _ = _run(tmp_path / "a")
+    b, _ = _run(tmp_path / "b")
+    for name in ("fig1.png", "fig1.pdf"):
+        assert (a.out_dir / name).read_bytes() == (b.out_dir / name).read_bytes()
+
+
+def test_schema_rejects_bad_documents(tmp_path):
+    run, _ = _run(tmp_path)
+    good = run.document()
+    results.validate(good)
+    for broken, err in [
+        ({k: v for k, v in good.items() if k != "claims"}, ValueError),
+        ({**good, "metrics": {"wall": "3 s"}}, TypeError),
+        ({**good, "metrics": {"x": float("nan")}}, ValueError),
+        ({**good, "claims": [{**good["claims"][0], "holds": "yes"}]}, TypeError),
+        ({**good, "claims": [{"id": "x"}]}, ValueError),
+    ]:
+        with pytest.raises(err):
+            results.validate(broken)
+
+
+def test_duplicate_claim_rejected(tmp_path):
+    run, _ = _run(tmp_path)
+    with pytest.raises(ValueError, match="twice"):
+        run.claim("c1", "again", 0, 0, True)
+
+
+def test_index_lists_every_scorecard(tmp_path):
+    run, _ = _run(tmp_path)
+    run.save()
+    (tmp_path / "broken").mkdir()
+    (tmp_path / "broken" / "results.json").write_text(json.dumps({"study": "broken"}))
+    text = results.write_index(tmp_path).read_text()
+    assert "| [demo_study](#demo-study) | ci | 1 / 2 |" in text
+    assert "✅ holds" in text and "❌ does not hold" in text and "[fig1.png](demo_study/fig1.png)" in text
+    assert "broken" in text and "invalid" in text
