@@ -60,10 +60,14 @@ def plan(names: list[str] | None, profile: str, overrides: dict | None, out: Pat
 
 
 def _failing_cell(exc) -> str:
+    """'cell N [exec count] `first line`: Error: message' (N counts cells of the executed notebook)."""
     cell = getattr(exc, "cell_index", None)
+    if cell is None:
+        return f"{type(exc).__name__}: {exc}"
     count = getattr(exc, "exec_count", None)
-    where = f"cell {cell}" + (f" [{count}]" if count is not None else "") if cell is not None else "a cell"
-    return f"{where}: {getattr(exc, 'ename', type(exc).__name__)}: {getattr(exc, 'evalue', exc)}"
+    first = next((ln for ln in (getattr(exc, "source", "") or "").splitlines() if ln.strip()), "")
+    return (f"cell {cell}" + (f" [{count}]" if count is not None else "") + (f" `{first.strip()}`" if first else "")
+            + f": {getattr(exc, 'ename', '')}: {getattr(exc, 'evalue', '')}")
 
 
 def execute(study: studies.Study, params, log_output: bool = True, progress_bar: bool = True) -> Outcome:

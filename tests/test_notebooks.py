@@ -70,7 +70,8 @@ def test_batch_continues_past_a_failure_and_names_the_cell(tmp_path, monkeypatch
     outcomes = runner.run(None, "ci", tmp_path / "out", log_output=False, progress_bar=False)
     status = {o.study: o for o in outcomes}
     assert status["toy_True"].status == "failed" and status["toy_False"].status == "ok"
-    assert "cell 1" in status["toy_True"].error and "boom in the toy study" in status["toy_True"].error
+    err = status["toy_True"].error
+    assert "`from studylib.results import Run`" in err and "RuntimeError: boom in the toy study" in err
     assert status["toy_False"].holding == 1 and status["toy_False"].scored == 1
     table = runner.summary(outcomes)
     assert "toy_True | failed" in table and "toy_False | ok" in table
