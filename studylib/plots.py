@@ -19,7 +19,7 @@ def grouped_bars(groups, series: dict[str, list[float]], ylabel: str, title: str
         err = None if errors is None else errors.get(name)
         bars = ax.bar(x + (k - (len(series) - 1) / 2) * width, values, width, yerr=err,
                       capsize=3, label=name)
-        ax.bar_label(bars, fmt="%.3f", fontsize=8, padding=2)
+        ax.bar_label(bars, fmt="%.3g", fontsize=8, padding=2)
     ax.set_xticks(x, groups)
     ax.set_ylabel(ylabel)
     ax.set_ylim(0, 1.18 * max(max(v) for v in series.values()))

@@ -189,9 +189,6 @@ class LMMLPRegressor(Learner):
         Used when ``fit`` gets no ``X_val``: this fraction of the training data, chosen with
         ``seed``, becomes the validation set.  ``0``: the training error is monitored instead
         (training then stops when it stalls for ``max_fail`` epochs, or converges).
-    mu : float
-        Recorded only (``net.trainParam.mu``); MINPACK chooses its own damping (see Notes), so
-        this value does not affect the fit.
     seed : int
         Seeds the initial weights and the validation split.
 
@@ -213,7 +210,7 @@ class LMMLPRegressor(Learner):
     Differences from MATLAB's ``trainlm`` (worth stating when a study compares numbers):
 
     - **Damping.** ``trainlm`` solves ``(J'J + mu I) dx = -J'e`` with ``mu`` starting at
-      ``trainParam.mu`` (1e-3), divided by 10 after a successful step and multiplied by 10 after a
+      MATLAB's ``trainParam.mu`` (1e-3), divided by 10 after a successful step and multiplied by 10 after a
       failed one.  MINPACK's LM is a trust-region variant that adapts a step bound and scales the
       variables by the Jacobian's column norms; ``mu`` is not an input to it.  Both take one
       accepted step per epoch, but the steps differ.
@@ -233,12 +230,11 @@ class LMMLPRegressor(Learner):
     """
 
     def __init__(self, hidden: int = 10, max_epochs: int = 1000, max_fail: int = 6, val_fraction: float = 0.15,
-                 mu: float = 1e-3, seed: int = 0):
+                 seed: int = 0):
         self.hidden = hidden
         self.max_epochs = max_epochs
         self.max_fail = max_fail
         self.val_fraction = val_fraction
-        self.mu = mu
         self.seed = seed
 
     def _make_x_scaler(self):
@@ -254,8 +250,6 @@ class LMMLPRegressor(Learner):
                 raise ValueError(f"{name} must be an int >= 1, got {value!r}")
         if not 0 <= self.val_fraction < 1:
             raise ValueError(f"val_fraction must be in [0, 1), got {self.val_fraction!r}")
-        if not self.mu > 0:
-            raise ValueError(f"mu must be > 0, got {self.mu!r}")
 
     def _split(self, X, Y, X_val, Y_val):
         """Training and validation arrays (the validation pair may be the training pair itself)."""
