@@ -228,7 +228,7 @@ def write_index(out_root: str | os.PathLike | None = None) -> Path:
         except (ValueError, TypeError) as exc:
             parts.append(f"\n## {path.parent.name}\n\n`results.json` is invalid: {exc}\n")
     if docs:
-        rows = [(f"[{name}](#{name.replace('_', '-')})", d["profile"],
+        rows = [(f"[{name}](#{name.lower()})", d["profile"],
                  f"{sum(c['holds'] for c in d['claims'])} / {len(d['claims'])}",
                  d["commit"][:12], f"{d['wall_s']:.0f} s") for name, d in docs]
         parts.append("\n" + markdown_table(("study", "profile", "claims holding", "commit", "wall"), rows))

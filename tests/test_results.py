@@ -73,6 +73,6 @@ def test_index_lists_every_scorecard(tmp_path):
     (tmp_path / "broken").mkdir()
     (tmp_path / "broken" / "results.json").write_text(json.dumps({"study": "broken"}))
     text = results.write_index(tmp_path).read_text()
-    assert "| [demo_study](#demo-study) | ci | 1 / 2 |" in text
+    assert "| [demo_study](#demo_study) | ci | 1 / 2 |" in text
     assert "✅ holds" in text and "❌ does not hold" in text and "[fig1.png](demo_study/fig1.png)" in text
     assert "broken" in text and "invalid" in text

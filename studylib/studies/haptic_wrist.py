@@ -258,7 +258,8 @@ def claims(t1: dict, t2: dict, decomp: dict, tc: dict) -> list[dict]:
         note=(f"Samples are logged on arrival: median |q̇| is {arr['median_abs_qd']:.2g} rad/s and the plant's "
               f"G(q) alone explains R² = {arr['gravity_r2']:.4f} of the effort. Sampled during motion, "
               f"q alone is {m_q:.1f}× and q, q̇ {m_qd:.1f}× the error of q, q̇, q̈ (Table S1)."
-              + (" Here q alone is even slightly better (q̇ only adds noise inputs)." if o_q < 1 else ""))))
+              + (" Here q alone is even slightly better: at arrival q̇ adds three nearly uninformative inputs."
+                 if o_q < 1 else ""))))
 
     holds = o_dq >= 1 + CLEARLY_WORSE
     out.append(dict(
