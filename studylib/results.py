@@ -71,6 +71,16 @@ def _plain_numbers(obj):
     return obj
 
 
+def _portable(path: str) -> str:
+    """A path inside the checkout as relative to its root (results do not name the machine)."""
+    if not path:
+        return path
+    try:
+        return Path(path).resolve().relative_to(repo_root()).as_posix()
+    except ValueError:
+        return path
+
+
 def format_value(v) -> str:
     """Compact human form of a claim value (numbers to 4 significant digits)."""
     if isinstance(v, bool):
@@ -151,6 +161,7 @@ class Run:
     # -- results.json -------------------------------------------------------------------------
     def document(self) -> dict:
         params = self.params.as_dict() if hasattr(self.params, "as_dict") else dict(self.params)
+        params = {k: _portable(v) if k in ("out_dir", "data_dir") else v for k, v in params.items()}
         return {
             "study": self.study,
             "profile": params.get("profile", "custom"),

@@ -241,7 +241,7 @@ def claims(t1: dict, t2: dict, decomp: dict, tc: dict) -> list[dict]:
     p_q, o_q = ratio(T1, "q", "q,dq"), ratio(t1, "q", "q,dq")
     p_dq, o_dq = ratio(T1, "dq", "q,dq"), ratio(t1, "dq", "q,dq")
     p_gap = max(T1[f]["test_rmse"] / T1[f]["train_rmse"] for f in FEATURES)
-    o_gap = max(t1[f]["test_rmse"] / t1[f]["train_rmse"] for f in FEATURES)
+    o_gap, worst = max((t1[f]["test_rmse"] / t1[f]["train_rmse"], f) for f in FEATURES)
     m_q = ratio(tc["motion"], "q", "q,dq,ddq")
     m_qd = ratio(tc["motion"], "q,dq", "q,dq,ddq")
     arr, mot = decomp["arrival"], decomp["motion"]
@@ -259,7 +259,13 @@ def claims(t1: dict, t2: dict, decomp: dict, tc: dict) -> list[dict]:
               f"G(q) alone explains R² = {arr['gravity_r2']:.4f} of the effort. Sampled during motion, "
               f"q alone is {m_q:.1f}× and q, q̇ {m_qd:.1f}× the error of q, q̇, q̈ (Table S1)."
               + (" Here q alone is even slightly better: at arrival q̇ adds three nearly uninformative inputs."
-                 if o_q < 1 else ""))))
+                 if o_q < 1 else "")
+              + ("" if holds else
+                 f" The ratio fails at our error floor: the absolute difference is "
+                 f"{t1['q']['test_rmse'] - t1['q,dq']['test_rmse']:.2g} N·m (test NRMSE "
+                 f"{t1['q']['test_nrmse']:.4f} vs {t1['q,dq']['test_nrmse']:.4f}; the paper's differ by "
+                 f"{T1['q']['test_nrmse'] - T1['q,dq']['test_nrmse']:.4f}).")))
+    )
 
     holds = o_dq >= 1 + CLEARLY_WORSE
     out.append(dict(
@@ -275,7 +281,9 @@ def claims(t1: dict, t2: dict, decomp: dict, tc: dict) -> list[dict]:
         claim=f"Test error is close to training error for every feature set "
               f"(largest test/train RMSE ratio ≤ {1 + CLOSE_GAP:.2f})",
         paper_value=round(p_gap, 4), ours=round(o_gap, 4), holds=holds,
-        note="" if holds else "The largest gap exceeds the threshold; see Table I."))
+        note="" if holds else
+             (f"The largest gap is for {worst}: train {t1[worst]['train_rmse']:.2g} vs test "
+              f"{t1[worst]['test_rmse']:.2g} N·m; at our small error a small absolute gap is a large ratio.")))
 
     holds = mlp["test_rmse"] < lm["test_rmse"]
     out.append(dict(
