@@ -10,13 +10,40 @@ Units: q rad, qd rad/s, qdd rad/s², tau N·m, dt s. "n" is the number of movabl
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import os
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
-from pybullet_utils.bullet_client import BulletClient
+
+
+@contextlib.contextmanager
+def _quiet_c_output():
+    """Drop what C code prints to fds 1 and 2 meanwhile (pybullet's build time and 'argv[0]=')."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            os.dup2(null.fileno(), 2)
+        yield
+    finally:
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None).fflush(None)  # C stdio may still hold the text in its buffer
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in saved:
+            os.close(fd)
+
+
+with _quiet_c_output():
+    import pybullet as p
+    from pybullet_utils.bullet_client import BulletClient
 
 from .urdf import write_urdf
 
@@ -41,7 +68,8 @@ class Session:
 
     def __init__(self, dt: float = 1e-3, gravity=(0.0, 0.0, -9.81), solver_iterations: int = 50):
         self.dt = float(dt)
-        self.client = BulletClient(connection_mode=p.DIRECT)
+        with _quiet_c_output():
+            self.client = BulletClient(connection_mode=p.DIRECT)
         self.client.setTimeStep(self.dt)
         self.client.setGravity(*_floats(gravity, 3))
         self.client.setPhysicsEngineParameter(numSolverIterations=int(solver_iterations),

@@ -23,7 +23,6 @@ import time as _time
 from dataclasses import asdict, dataclass
 
 import numpy as np
-import pybullet
 
 from .. import urdf as U
 from ..progress import tqdm
@@ -127,7 +126,7 @@ class _Loop:
         self._step = c.stepSimulation
         self._id, self._joints = body.id, list(body.joints)
         self._b, self._fc, self._ve = tuple(params.b), tuple(params.fc), float(params.v_eps)
-        self._world = pybullet.WORLD_FRAME
+        self._world = c.WORLD_FRAME
 
     def read(self):
         """Current (q, qd, tau_motor) as tuples of floats."""
