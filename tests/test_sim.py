@@ -26,6 +26,25 @@ def chain_text(limits=True):
     return U.chain_urdf("chain", [base, l1, l2, l3], joints)
 
 
+
+def _worst_inverse_dynamics_residual(actuate, seed: int, steps: int, tau_max: float) -> float:
+    """Apply random torques with ``actuate(body, tau)`` from a random state; return the largest
+    |ID(q, qd, (qd_next - qd)/dt) - tau| over the run (PyBullet integrates its own ID exactly)."""
+    rng = np.random.default_rng(seed)
+    with Session(dt=1e-3) as s:
+        body = s.load(chain_text(limits=False))
+        q, qd = rng.uniform(-1, 1, 3), rng.uniform(-2, 2, 3)
+        body.set_state(q, qd)
+        worst = 0.0
+        for _ in range(steps):
+            tau = rng.uniform(-tau_max, tau_max, 3)
+            actuate(body, tau)
+            s.step()
+            q1, qd1, _ = body.state()
+            worst = max(worst, np.abs(body.inverse_dynamics(q, qd, (qd1 - qd) / s.dt) - tau).max())
+            q, qd = q1, qd1
+    return worst
+
 def test_urdf_helpers_and_limits():
     ixx, iyy, izz, *_ = U.box_inertia(1.2, (0.1, 0.2, 0.3))
     assert np.allclose((ixx, iyy, izz), (0.1 * (0.04 + 0.09), 0.1 * (0.01 + 0.09), 0.1 * (0.01 + 0.04)))
@@ -54,37 +73,15 @@ def test_torque_control_matches_inverse_dynamics():
 
     Default link damping (0.04) or a live velocity motor would leave ~1e-2 N·m residuals.
     """
-    rng = np.random.default_rng(0)
-    with Session(dt=1e-3) as s:
-        body = s.load(chain_text(limits=False))
-        q, qd = rng.uniform(-1, 1, 3), rng.uniform(-2, 2, 3)
-        body.set_state(q, qd)
-        worst = 0.0
-        for _ in range(200):
-            tau = rng.uniform(-2, 2, 3)
-            body.torque_control(tau)
-            s.step()
-            q1, qd1, _ = body.state()
-            worst = max(worst, np.abs(body.inverse_dynamics(q, qd, (qd1 - qd) / s.dt) - tau).max())
-            q, qd = q1, qd1
+    worst = _worst_inverse_dynamics_residual(lambda body, tau: body.torque_control(tau), seed=0,
+                                             steps=200, tau_max=2.0)
     assert worst < 1e-9
 
 
 def test_external_torque_pairs_are_pure_joint_torques():
     """apply_joint_torques (±tau·axis on child/parent, world frame) acts exactly like a joint torque."""
-    rng = np.random.default_rng(1)
-    with Session(dt=1e-3) as s:
-        body = s.load(chain_text(limits=False))
-        q, qd = rng.uniform(-1, 1, 3), rng.uniform(-2, 2, 3)
-        body.set_state(q, qd)
-        worst = 0.0
-        for _ in range(100):
-            tau = rng.uniform(-1, 1, 3)
-            body.apply_joint_torques(tau)
-            s.step()
-            q1, qd1, _ = body.state()
-            worst = max(worst, np.abs(body.inverse_dynamics(q, qd, (qd1 - qd) / s.dt) - tau).max())
-            q, qd = q1, qd1
+    worst = _worst_inverse_dynamics_residual(lambda body, tau: body.apply_joint_torques(tau), seed=1,
+                                             steps=100, tau_max=1.0)
     assert worst < 1e-8
 
 
