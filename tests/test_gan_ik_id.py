@@ -357,3 +357,23 @@ def test_sweep_killed_with_sigkill_resumes_where_it_stopped(tmp_path):
     assert not set(second) & set(first[:stored])  # no stored cell is computed again
     assert len(list(cells_dir.glob("*.npz"))) == doc["n"]
     assert all(v > 0 for v in doc["test"])
+
+
+def test_rmse_vs_size_figure_names_the_analytical_model_once_in_its_legend(P_ci):
+    import matplotlib.pyplot as plt
+
+    T = _table(lambda s: 0.1, lambda s: 1.0, lambda s, sg: 0.3, lambda s, sg: 0.5, sigmas=(0.0, 0.2))
+    fig = gi.plot_sizes(T, P_ci, {"mico": {"rmse": 2.0}, "fetch": {"rmse": 3.0}})
+    try:
+        legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+        assert len(legends) == 1  # one shared legend
+        texts = [t.get_text() for t in legends[0].get_texts()]
+        assert texts == [*gi.GANS, gi.BASE, "analytical model (CAD)"]  # each entry once
+        dotted = [ln for ln in legends[0].get_lines() if ln.get_linestyle() == ":"]
+        assert len(dotted) == 1
+        # the dotted lines themselves are where the analytical RMSE says, on the ID axes only
+        lines = {ax.get_title(): [ln.get_ydata()[0] for ln in ax.get_lines() if ln.get_linestyle() == ":"]
+                 for ax in fig.axes}
+        assert lines == {"MICO IK": [], "MICO ID": [2.0], "FETCH IK": [], "FETCH ID": [3.0]}
+    finally:
+        plt.close(fig)

@@ -863,12 +863,19 @@ def plot_sizes(T: dict, P: Params, analytical: dict | None = None):
                 ax.plot(x, [p[1] for p in picks], "-o", color=COLOURS[m], label=m, ms=4)
                 ax.plot(x, [p[0] for p in picks], "--", color=COLOURS[m], alpha=0.6)
             if task == "id" and analytical:
-                ax.axhline(analytical[robot]["rmse"], color="grey", ls=":", label="analytical (CAD)")
+                ax.axhline(analytical[robot]["rmse"], color="grey", ls=":", label="analytical model (CAD)")
             ax.set_yscale("log")
             ax.set_title(f"{robot.upper()} {task.upper()}")
             ax.set_xlabel("training + validation samples")
             ax.set_ylabel(f"RMSE ({UNITS[(robot, task)]})")
-    axes[0, 0].legend(fontsize=7, title="solid: test, dashed: validation", title_fontsize=7)
+    # one shared legend on the first axes (MICO IK), with every label drawn on any axes once: the
+    # analytical model's dotted line is on the ID axes only
+    entries = {}
+    for ax in axes.flat:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            entries.setdefault(lab, h)
+    axes[0, 0].legend(list(entries.values()), list(entries), fontsize=7,
+                      title="solid: test, dashed: validation", title_fontsize=7)
     fig.tight_layout()
     return fig
 
