@@ -98,6 +98,12 @@ class TrainConfig:
         Show a tqdm progress bar over epochs.
     desc : str
         Progress-bar label.
+    fused_adam : bool
+        Adam's fused kernel (``torch.optim.Adam(fused=True)``) instead of its multi-tensor one
+        (``foreach=True``, the default).  The same update to float rounding (not bit for bit), and
+        faster where per-step overhead dominates: 24 % off a 2 × 8 MLP step and 6-10 % off a
+        10-seed DeLaN step at batch 32 (``benchmarks/bench_delan.py``).  Off by default so the
+        studies that do not ask for it keep their numbers bit for bit.
     """
 
     epochs: int = 1000
@@ -110,6 +116,7 @@ class TrainConfig:
     seed: int = 0
     progress: bool = True
     desc: str = "train"
+    fused_adam: bool = False
 
     def __post_init__(self):
         _require_int("epochs", self.epochs, minimum=1)
@@ -124,6 +131,8 @@ class TrainConfig:
         if not 0 <= self.val_fraction < 1:
             raise ValueError(f"TrainConfig.val_fraction must be in [0, 1), got {self.val_fraction!r}")
         self.lr_schedule = _check_schedule(self.lr_schedule)
+        if not isinstance(self.fused_adam, bool):
+            raise ValueError(f"TrainConfig.fused_adam must be True or False, got {self.fused_adam!r}")
 
     def lr_at(self, epoch: int) -> float:
         """Learning rate in effect during ``epoch`` (0-based)."""
@@ -391,8 +400,9 @@ def train(model: nn.Module, X, y, config: TrainConfig | None = None, X_val=None,
 
     Notes
     -----
-    Adam runs its multi-tensor implementation (``foreach=True``): the same numbers as torch's
-    per-parameter loop (checked bit for bit on MLPs, an LSTM and with weight decay), and faster
+    Adam runs its multi-tensor implementation (``foreach=True``; ``config.fused_adam`` asks for
+    the fused one): the same numbers as torch's per-parameter loop (checked bit for bit on MLPs,
+    an LSTM and with weight decay), and faster
     for nets of many small parameters (the per-parameter loop was ~30% of a DeLaN step).
 
     Returns
@@ -422,7 +432,8 @@ def train(model: nn.Module, X, y, config: TrainConfig | None = None, X_val=None,
             _check_shapes(model(X[:, :1] if batched else X[:1]), y[:, :1] if batched else y[:1])
             model.train()
 
-    opt = torch.optim.Adam(params, lr=config.lr_at(0), weight_decay=config.weight_decay, foreach=True)
+    opt = torch.optim.Adam(params, lr=config.lr_at(0), weight_decay=config.weight_decay,
+                           **({"fused": True} if config.fused_adam else {"foreach": True}))
     gens = [torch.Generator().manual_seed(s) for s in seeds]
     n_seeds = len(seeds)
     hists = [History() for _ in seeds]

@@ -247,3 +247,30 @@ def test_mlp_leaky_slope_and_minmax_scaler():
         MLPRegressor(x_scaler="robust").fit(X, X[:, 0])
     with pytest.raises(ValueError, match="negative_slope"):
         MLPRegressor(negative_slope=1.5).fit(X, X[:, 0])
+
+
+@pytest.mark.parametrize("activation", ["tanh", "leaky_relu", "softplus"])
+def test_mlp_seeds_batched_equal_one_seed_fits(activation):
+    X, y = _uniform(120, 3, seed=1), np.stack([_smooth_2d(_uniform(120, 3, seed=1)), _uniform(120, 1, seed=2)[:, 0]], 1)
+    Xv, yv = X[:40] + 0.1, y[:40]
+    cfg = TrainConfig(epochs=4, batch_size=16, lr_schedule=((0, 1e-2), (3, 1e-3)), progress=False)
+    kw = dict(hidden=(8, 8), activation=activation, x_scaler="minmax", scale_y=True, config=cfg,
+              negative_slope=0.1)
+    batched = MLPRegressor(seeds=(2, 5, 9), **kw).fit(X, y, Xv, yv)
+    all_preds = batched.predict_all(Xv)
+    assert all_preds.shape == (3, 40, 2)
+    for k, seed in enumerate((2, 5, 9)):
+        one = MLPRegressor(seed=seed, **kw).fit(X, y, Xv, yv)
+        got = batched.for_seed(seed)
+        np.testing.assert_allclose(got.predict(Xv), one.predict(Xv), atol=1e-5)
+        np.testing.assert_allclose(all_preds[k], one.predict(Xv), atol=1e-5)
+        np.testing.assert_allclose(got.history_.val_loss, one.history_.val_loss, rtol=1e-5)
+        assert got.history_.best_epoch == one.history_.best_epoch
+    # the seeds differ, so the comparison above compares something
+    assert not np.allclose(all_preds[0], all_preds[1], atol=1e-3)
+    with pytest.raises(ValueError, match="predict_all"):
+        batched.predict(Xv)
+    with pytest.raises(ValueError, match="not trained"):
+        batched.for_seed(3)
+    with pytest.raises(ValueError, match="seeds"):
+        MLPRegressor(seeds=(), **kw).fit(X, y)

@@ -337,3 +337,24 @@ def test_wall_clock_times_go_to_timings_not_metrics():
            "size": {"4x32": {"best_mae": 0.2, "train_s": 3.0}}}
     assert lf.numbers(res) == {"main": {"best_mae": 0.1}, "size": {"4x32": {"best_mae": 0.2}}}
     assert lf.train_times(res) == {"main": 12.5, "size/4x32": 3.0}
+
+
+def test_identical_jobs_train_once_and_keep_their_labels(monkeypatch, P):
+    rng = np.random.default_rng(0)
+    X, y = rng.normal(size=(40, 6)), rng.normal(size=(40, 2))
+    base = dict(layers=1, neurons=4, activation="tanh", n_seeds=1, epochs=(1, 0, 0), lrs=(1e-3, 1e-4, 1e-5),
+                batch_size=8, seed=0, X=X, y=y, X_val=X[:10], y_val=y[:10])
+    a = lf.LNNJob(**base, label="main", keep_model=False)
+    b = lf.LNNJob(**base, label="size/1x4", keep_model=True)
+    c = lf.LNNJob(**{**base, "X": X + 1e-9}, label="other data")
+    assert lf.job_key(a) == lf.job_key(b) != lf.job_key(c)
+    ran = []
+
+    def fake_map(fn, items, **kw):
+        ran.extend(items)
+        return [{"label": j.label, "kept": j.keep_model, "n": len(ran)} for j in items]
+
+    monkeypatch.setattr(lf.parallel, "map", fake_map)
+    out = lf.run_jobs([a, b, c], P, "test")
+    assert len(ran) == 2 and [o["label"] for o in out] == ["main", "size/1x4", "other data"]
+    assert out[0]["kept"] and out[1]["kept"] and out[0]["n"] == out[1]["n"]  # one training, model kept

@@ -329,3 +329,19 @@ def test_train_equals_a_plain_adam_loop_bit_for_bit():
             best, best_state = val, {k: v.clone() for k, v in ref.state_dict().items()}
     ref.load_state_dict(best_state)
     assert _same_weights(model, ref) and hist.best_val_loss == best
+
+
+def test_fused_adam_is_the_same_update_to_rounding():
+    X, y = _data(n=80)
+    runs = {}
+    for fused in (False, True):
+        net = _net(1)
+        hist = train(net, X, y, _cfg(epochs=5, lr=1e-2, fused_adam=fused))
+        runs[fused] = (torch.cat([p.detach().flatten() for p in net.parameters()]), hist)
+    (w0, h0), (w1, h1) = runs[False], runs[True]
+    assert torch.allclose(w0, w1, atol=1e-5) and h0.best_epoch == h1.best_epoch
+    np.testing.assert_allclose(h0.val_loss, h1.val_loss, rtol=1e-4)
+    w_init = torch.cat([p.detach().flatten() for p in _net(1).parameters()])
+    assert (w0 - w_init).abs().max() > 1e-3  # the weights moved, so the comparison above compares something
+    with pytest.raises(ValueError, match="fused_adam"):
+        TrainConfig(fused_adam="yes")

@@ -1,8 +1,15 @@
-"""A torch feed-forward network with the fit/predict shape, trained by :func:`studylib.trainer.train`."""
+"""A torch feed-forward network with the fit/predict shape, trained by :func:`studylib.trainer.train`.
+
+``MLPRegressor(seeds=...)`` trains several seeds together in one :class:`SeedBatchedMLP` (weights
+with a leading seed axis, one batched matmul a layer), through the trainer's ``seeds=`` path:
+at the small sizes and batches where per-step overhead dominates, S seeds cost little more than
+one.  :meth:`MLPRegressor.for_seed` hands back any seed as an ordinary one-seed regressor.
+"""
 
 from __future__ import annotations
 
 import numpy as np
+import torch
 from torch import nn
 
 from sklearn.preprocessing import MinMaxScaler, StandardScaler
@@ -10,7 +17,7 @@ from sklearn.preprocessing import MinMaxScaler, StandardScaler
 from ..trainer import TrainConfig
 from .base import TorchLearner
 
-__all__ = ["MLPRegressor", "ACTIVATIONS", "X_SCALERS", "build_mlp"]
+__all__ = ["MLPRegressor", "ACTIVATIONS", "X_SCALERS", "build_mlp", "SeedBatchedMLP"]
 
 X_SCALERS = {"standard": StandardScaler, "minmax": lambda: MinMaxScaler(feature_range=(-1, 1))}
 
@@ -63,6 +70,64 @@ def build_mlp(n_in: int, hidden, n_out: int, activation: str = "relu",
     return nn.Sequential(*layers)
 
 
+class SeedBatchedMLP(nn.Module):
+    """S copies of :func:`build_mlp`'s network, one per seed, evaluated together.
+
+    ``forward`` maps (S, B, n_in), or (B, n_in) shared by all seeds, to (S, B, n_out).  Weights are
+    stored transposed with the seed axis first (``(S, in, out)``, biases ``(S, 1, out)``), so each
+    layer is one ``baddbmm``.  Seed ``s``'s slice holds exactly the initial weights
+    ``build_mlp(...)`` draws after ``set_seed(seeds[s])``, so training it equals the one-seed
+    :class:`MLPRegressor` with ``seed=seeds[s]`` (to float rounding).
+    """
+
+    def __init__(self, n_in: int, hidden, n_out: int, activation: str = "relu", negative_slope: float = 0.01,
+                 seeds=(0,)):
+        super().__init__()
+        from ..trainer import set_seed
+
+        if not seeds:
+            raise ValueError("seeds must hold at least one seed")
+        self.activation, self.negative_slope = activation, float(negative_slope)
+        self.seeds = tuple(int(x) for x in seeds)
+        self.shape = (int(n_in), _check_hidden(hidden), int(n_out))
+        nets = []
+        for seed in self.seeds:
+            set_seed(seed)
+            nets.append([m for m in build_mlp(n_in, hidden, n_out, activation, negative_slope)
+                         if isinstance(m, nn.Linear)])
+        self.weights = nn.ParameterList(
+            [nn.Parameter(torch.stack([net[i].weight.detach().T for net in nets]).contiguous())
+             for i in range(len(nets[0]))])
+        self.biases = nn.ParameterList(
+            [nn.Parameter(torch.stack([net[i].bias.detach()[None] for net in nets]))
+             for i in range(len(nets[0]))])
+
+    def _act(self, z: torch.Tensor) -> torch.Tensor:
+        a = self.activation
+        if a == "leaky_relu":
+            return nn.functional.leaky_relu(z, self.negative_slope)
+        return {"relu": torch.relu, "tanh": torch.tanh, "softplus": nn.functional.softplus,
+                "sigmoid": torch.sigmoid}[a](z)
+
+    def forward(self, X: torch.Tensor) -> torch.Tensor:
+        S = self.weights[0].shape[0]
+        h = X.expand(S, *X.shape) if X.ndim == 2 else X
+        for w, b in zip(self.weights[:-1], self.biases[:-1]):
+            h = self._act(torch.baddbmm(b, h, w))
+        return torch.baddbmm(self.biases[-1], h, self.weights[-1])
+
+    def member(self, index: int) -> nn.Sequential:
+        """Seed ``index``'s network as the plain ``nn.Sequential`` of :func:`build_mlp`."""
+        n_in, hidden, n_out = self.shape
+        net = build_mlp(n_in, hidden, n_out, self.activation, self.negative_slope)
+        linears = [m for m in net if isinstance(m, nn.Linear)]
+        with torch.no_grad():
+            for lin, w, b in zip(linears, self.weights, self.biases):
+                lin.weight.copy_(w[index].T)
+                lin.bias.copy_(b[index, 0])
+        return net.eval()
+
+
 class MLPRegressor(TorchLearner):
     """Feed-forward regressor: z-scored inputs, hidden layers with ``activation``, linear output.
 
@@ -88,18 +153,26 @@ class MLPRegressor(TorchLearner):
     seed : int
         Seeds the weight initialisation (``set_seed(seed)`` before building the net) and the
         training (``config.seed``), so one number fixes the whole fit.
+    seeds : sequence of int, optional
+        Train these seeds together instead (one :class:`SeedBatchedMLP`, the trainer's ``seeds=``
+        path; ``seed`` is then unused).  Each seed is initialised and shuffled as the one-seed fit
+        with that ``seed`` would be; an explicit validation set (or ``config.val_fraction``'s
+        split drawn per seed) as there.  ``predict`` then needs ``seed=``; :meth:`predict_all`
+        gives every seed, :meth:`for_seed` one seed as an ordinary fitted one-seed regressor.
 
     Attributes
     ----------
     model_ : nn.Sequential
         The trained network (float32, CPU), in eval mode, holding the best-validation weights.
     history_ : studylib.trainer.History
-        Losses per epoch, in the scaled units the network sees.
+        Losses per epoch, in the scaled units the network sees.  With ``seeds``: ``model_`` is the
+        :class:`SeedBatchedMLP` and ``histories_`` holds one History per seed.
     """
 
     def __init__(self, hidden=(64,), activation: str = "relu", scale_X: bool = True, scale_y: bool = False,
                  config: TrainConfig | None = None, seed: int = 0, loss: str = "mse",
-                 negative_slope: float = 0.01, x_scaler: str = "standard"):
+                 negative_slope: float = 0.01, x_scaler: str = "standard", seeds=None):
+        self.seeds = seeds
         self.hidden = hidden
         self.negative_slope = negative_slope
         self.x_scaler = x_scaler
@@ -123,3 +196,59 @@ class MLPRegressor(TorchLearner):
 
     def _build(self, n_in, n_out):
         return build_mlp(n_in, self.hidden, n_out, self.activation, self.negative_slope)
+
+    def _seed_list(self) -> tuple[int, ...] | None:
+        if self.seeds is None:
+            return None
+        seeds = tuple(self.seeds)
+        if not seeds or any(isinstance(x, bool) or not isinstance(x, (int, np.integer)) or x < 0 for x in seeds):
+            raise ValueError(f"seeds must be a non-empty sequence of non-negative ints, got {self.seeds!r}")
+        return tuple(int(x) for x in seeds)
+
+    def _fit(self, X, Y, X_val, Y_val):
+        seeds = self._seed_list()
+        if seeds is None:
+            return super()._fit(X, Y, X_val, Y_val)
+        from ..trainer import train
+        from .base import loss_function
+
+        self._check_hyperparameters()
+        loss_fn = loss_function(self.loss)
+        self.model_ = SeedBatchedMLP(X.shape[-1], self.hidden, Y.shape[1], self.activation, self.negative_slope,
+                                     seeds)
+        self.histories_ = train(self.model_, X, Y, TrainConfig() if self.config is None else self.config,
+                                X_val, Y_val, loss_fn=None if self.loss == "mse" else loss_fn, seeds=seeds)
+        self.model_.eval()
+
+    def _predict(self, X):
+        if self._seed_list() is None:
+            return super()._predict(X)
+        raise ValueError("a seed-batched MLPRegressor predicts with predict_all(X) or for_seed(seed).predict(X)")
+
+    def predict_all(self, X) -> np.ndarray:
+        """Predictions (S, M, k) of every seed of a ``seeds=`` fit, in the order of ``seeds``."""
+        from .base import check_X
+
+        self._check_fitted()
+        if self._seed_list() is None:
+            raise ValueError("predict_all needs a fit with seeds=...")
+        X = self._scale_X(check_X(X, "X", self.n_features_in_))
+        with torch.no_grad():
+            Y = self.model_(torch.as_tensor(X, dtype=torch.float32)).double().numpy()
+        if self.y_scaler_ is not None:
+            Y = np.stack([self.y_scaler_.inverse_transform(y) for y in Y])
+        return Y
+
+    def for_seed(self, seed: int) -> "MLPRegressor":
+        """One seed of a ``seeds=`` fit as a fitted one-seed :class:`MLPRegressor` (``seed=seed``,
+        its own ``model_`` and ``history_``; scalers shared)."""
+        self._check_fitted()
+        seeds = self._seed_list()
+        if seeds is None or seed not in seeds:
+            raise ValueError(f"seed {seed!r} was not trained; trained seeds: {seeds}")
+        k = seeds.index(seed)
+        one = MLPRegressor(**{**self.get_params(), "seed": int(seed), "seeds": None})
+        one.n_features_in_, one.n_outputs_, one._y_ndim = self.n_features_in_, self.n_outputs_, self._y_ndim
+        one.x_scaler_, one.y_scaler_ = self.x_scaler_, self.y_scaler_
+        one.model_, one.history_ = self.model_.member(k), self.histories_[k]
+        return one

@@ -411,8 +411,9 @@ def _config(epochs, lrs, batch_size: int, seed: int, progress: bool, desc: str):
     from ..trainer import TrainConfig
 
     total, sched = lr_schedule(epochs, lrs)
+    # fused Adam: at batch 32 these nets are step-overhead bound (24 % off a 2 x 8 MLP step)
     return TrainConfig(epochs=total, batch_size=batch_size, lr=sched[0][1], lr_schedule=sched,
-                       seed=seed, progress=progress, desc=desc)
+                       seed=seed, progress=progress, desc=desc, fused_adam=True)
 
 
 @dataclass(kw_only=True)
@@ -479,35 +480,32 @@ def run_lnn_job(job: LNNJob) -> dict:
 
 @dataclass(kw_only=True)
 class FNNJob(_Job):
-    """One residual-FNN configuration over several seeds (trained one after another): X (N, 4) q, q̇,
-    y (N, 2) the residue F − F_LNN, and an optional separate test set."""
+    """One residual-FNN configuration over several seeds (trained together, seed-batched): X (N, 4)
+    q, q̇, y (N, 2) the residue F − F_LNN, and an optional separate test set."""
 
     X_test: np.ndarray | None = None
     y_test: np.ndarray | None = None
     x_scaler: str = "minmax"
 
 
-def make_fnn(job: FNNJob, seed: int):
+def make_fnn(job: FNNJob):
     from ..learners import MLPRegressor
 
     return MLPRegressor(hidden=(job.neurons,) * job.layers, activation=job.activation, x_scaler=job.x_scaler,
-                        config=_config(job.epochs, job.lrs, job.batch_size, seed, job.progress,
-                                       f"FNN {job.label} seed {seed}"), seed=seed)
+                        config=_config(job.epochs, job.lrs, job.batch_size, job.seed, job.progress,
+                                       f"FNN {job.label}"), seeds=range(job.seed, job.seed + job.n_seeds))
 
 
 def run_fnn_job(job: FNNJob) -> dict:
-    """Train the job's seeds: per-seed validation MAE (summary as :func:`seed_summary`), the best
-    seed's train and test MAE, (keep_model) its model."""
+    """Train the job's seeds (together): per-seed validation MAE (summary as :func:`seed_summary`),
+    the best seed's train and test MAE, (keep_model) its model as a one-seed MLPRegressor."""
     import time
 
     t0 = time.perf_counter()
-    models, maes = [], []
-    for s in range(job.seed, job.seed + job.n_seeds):
-        m = make_fnn(job, s).fit(job.X, job.y, job.X_val, job.y_val)
-        models.append(m)
-        maes.append(mae(job.y_val, m.predict(job.X_val)))
+    fit = make_fnn(job).fit(job.X, job.y, job.X_val, job.y_val)
+    maes = [mae(job.y_val, p) for p in fit.predict_all(job.X_val)]
     out = seed_summary(np.stack(maes))
-    best = models[out["best"]]
+    best = fit.for_seed(job.seed + out["best"])
     out["train_mae_xy"] = mae(job.y, best.predict(job.X)).tolist()
     out["train_mae"] = float(np.mean(out["train_mae_xy"]))
     if job.X_test is not None:
@@ -528,18 +526,47 @@ def _run_job(job):
     return run_lnn_job(job) if isinstance(job, LNNJob) else run_fnn_job(job)
 
 
+def job_key(job) -> str:
+    """What makes two jobs the same training: the kind, every setting but the label and the
+    bookkeeping flags, and the bytes of every array (SHA-256)."""
+    import hashlib
+    from dataclasses import fields
+
+    h = hashlib.sha256(type(job).__name__.encode())
+    for f in fields(job):
+        if f.name in ("label", "keep_model", "progress"):
+            continue
+        v = getattr(job, f.name)
+        h.update(f.name.encode())
+        if isinstance(v, np.ndarray):
+            a = np.ascontiguousarray(v)
+            h.update(repr((a.dtype.str, a.shape)).encode() + a.tobytes())
+        else:
+            h.update(repr(v).encode())
+    return h.hexdigest()
+
+
 def run_jobs(jobs: list, P: Params, desc: str) -> list[dict]:
-    """Jobs through ``parallel.map`` (both cores), largest first for balance; results in input order."""
+    """Jobs through ``parallel.map`` (both cores), largest first for balance; results in input order.
+
+    Identical jobs (:func:`job_key`; e.g. the size study's 8 × 32 cell and the chosen LNN, when
+    their seeds and epochs agree, as in the paper profile) train once and share the result; each
+    keeps its own label."""
+    from dataclasses import replace
+
+    keys = [job_key(j) for j in jobs]
+    unique: dict[str, object] = {}
+    for j, k in zip(jobs, keys):
+        unique[k] = replace(unique[k], keep_model=True) if k in unique and j.keep_model else unique.get(k, j)
+    todo = list(unique.values())
     cost = [len(j.X) * sum(j.epochs) * j.n_seeds * (j.layers * j.neurons ** 2 if isinstance(j, LNNJob)
                                                      else 0.3 * j.layers * j.neurons ** 2 + 50)
-            for j in jobs]
+            for j in todo]
     order = np.argsort(cost)[::-1]
-    res = parallel.map(_run_job, [jobs[i] for i in order], jobs=None if len(jobs) > 1 else 1,
+    res = parallel.map(_run_job, [todo[i] for i in order], jobs=None if len(todo) > 1 else 1,
                        desc=desc if P.progress else None)
-    out = [None] * len(jobs)
-    for k, i in enumerate(order):
-        out[i] = res[k]
-    return out
+    done = {job_key(todo[i]): res[n] for n, i in enumerate(order)}
+    return [done[k] | {"label": j.label} for j, k in zip(jobs, keys)]
 
 
 # == the study's stages ==========================================================================
