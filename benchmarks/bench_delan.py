@@ -8,7 +8,8 @@ random 2-DOF states, validation on 1,000 more).
 - MLP: ``nn.Sequential`` [q, q', q''] (6) → 8 × 32 tanh → F (2), the same hidden size as the DeLaN.
 - DeLaN: :class:`studylib.learners.DeLaNNet` 2 DOF, 8 × 32 tanh, one seed (``seeds=(0,)``).
 - Seeds: 10 seeds in one :class:`DeLaNNet` (``train(..., seeds=range(10))``) against 10 one-seed
-  trainings one after another (and the same for the MLP, batched by a seed-axis MLP).
+  trainings one after another (and the same for the MLP, batched by
+  :class:`studylib.learners.mlp.SeedBatchedMLP`, which study 01's FNN seeds train in).
 
 Run::
 
@@ -28,43 +29,19 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from torch import nn
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from studylib.learners import DeLaNNet  # noqa: E402
+from studylib.learners.mlp import SeedBatchedMLP, build_mlp  # noqa: E402
 from studylib.trainer import TrainConfig, set_seed, train  # noqa: E402
 
 HIDDEN = (32,) * 8
 
 
-class SeedMLP(nn.Module):
-    """The plain MLP for S seeds at once (weights (S, in, out), batched matmuls), to show the
-    batched-seed gain is not DeLaN's alone."""
-
-    def __init__(self, seeds, n_in=6, n_out=2, hidden=HIDDEN):
-        super().__init__()
-        sizes = (n_in, *hidden, n_out)
-        self.w = nn.ParameterList()
-        self.b = nn.ParameterList()
-        for a, c in zip(sizes[:-1], sizes[1:]):
-            bound = 1 / math.sqrt(a)
-            self.w.append(nn.Parameter((torch.rand(len(seeds), a, c) * 2 - 1) * bound))
-            self.b.append(nn.Parameter((torch.rand(len(seeds), 1, c) * 2 - 1) * bound))
-
-    def forward(self, x):
-        for w, b in zip(self.w[:-1], self.b[:-1]):
-            x = torch.tanh(torch.baddbmm(b, x, w))
-        return torch.baddbmm(self.b[-1], x, self.w[-1])
-
-
 def mlp(seed=0):
     set_seed(seed)
-    layers, width = [], 6
-    for h in HIDDEN:
-        layers += [nn.Linear(width, h), nn.Tanh()]
-        width = h
-    return nn.Sequential(*layers, nn.Linear(width, 2))
+    return build_mlp(6, HIDDEN, 2, "tanh")
 
 
 def data(n, seed=0):
@@ -114,7 +91,7 @@ def main(argv=None):
             train(DeLaNNet(2, HIDDEN, "tanh", (s,), q_scale=q_scale), X, y, cfg(bs), Xv, yv, seeds=(s,))
 
     def run_mlp_batched(bs):
-        train(SeedMLP(seeds), X, y, cfg(bs), Xv, yv, seeds=seeds)
+        train(SeedBatchedMLP(6, HIDDEN, 2, "tanh", seeds=seeds), X, y, cfg(bs), Xv, yv, seeds=seeds)
 
     def run_mlp_serial(bs):
         for s in seeds:
