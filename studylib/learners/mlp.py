@@ -157,7 +157,7 @@ class MLPRegressor(TorchLearner):
         Train these seeds together instead (one :class:`SeedBatchedMLP`, the trainer's ``seeds=``
         path; ``seed`` is then unused).  Each seed is initialised and shuffled as the one-seed fit
         with that ``seed`` would be; an explicit validation set (or ``config.val_fraction``'s
-        split drawn per seed) as there.  ``predict`` then needs ``seed=``; :meth:`predict_all`
+        split drawn per seed) as there.  ``predict`` then refuses (which seed?): :meth:`predict_all`
         gives every seed, :meth:`for_seed` one seed as an ordinary fitted one-seed regressor.
 
     Attributes
