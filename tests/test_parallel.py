@@ -108,3 +108,21 @@ def test_unreachable_scheduler(monkeypatch):
     with pytest.raises(parallel.SchedulerUnreachable):
         with parallel.executor(scheduler="not-a-protocol://nowhere", connect_timeout=1):
             pass
+
+
+def _draw_bar(n):
+    from studylib.progress import tqdm
+
+    for _ in tqdm(range(n), desc="inner bar", mininterval=0):
+        pass
+    return n
+
+
+def test_progress_bars_are_off_inside_a_worker_task_only(capsys):
+    # on a worker (the flag _call sets there) the task's own bar would reach the worker's stderr,
+    # i.e. the terminal of `studylib run`, not the notebook's log: it must stay silent
+    assert parallel._call(_draw_bar, 3, None, on_worker=True) == 3
+    assert "inner bar" not in capsys.readouterr().err
+    # the same task in-process draws its bar as usual
+    assert parallel._call(_draw_bar, 3, None, on_worker=False) == 3
+    assert "inner bar" in capsys.readouterr().err
