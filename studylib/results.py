@@ -7,12 +7,15 @@ A notebook opens a :class:`Run` after its parameters cell and saves everything t
     run.table("table1", header, rows)          # table1.csv + table1.md
     run.metrics["test_rmse"] = 0.12            # numbers a rerun reproduces
     run.timings["train_s"] = 31.0              # wall-clock numbers
-    run.claim("q_alone", "...", paper_value=..., ours=..., holds=...)
+    for verdict in study.claims(...):          # studylib.claims.Verdict, from declared claims
+        run.claim(verdict)
     run.save()                                 # results.json
 
 ``results.json`` = {study, profile, params, commit, started, wall_s, figures, tables, metrics,
-timings, claims: [{id, claim, paper_value, ours, holds, note}]}. :func:`validate` checks it and
-:func:`write_index` renders every study's scorecard into ``figures/README.md``.
+timings, claims: [{id, claim, paper_value, ours, test, verdict, holds, beyond, interval, note}]};
+it is strict JSON (a number that could not be computed is ``null``, never NaN). :func:`validate`
+checks it and :func:`write_index` renders every study's scorecard into ``figures/README.md``,
+beside the paper profile's verdicts from ``figures/paper/<study>/results.json`` where they exist.
 """
 
 from __future__ import annotations
@@ -26,11 +29,13 @@ import subprocess
 import time
 from pathlib import Path
 
+from . import claims as claims_engine
 from .paths import figures_root, repo_root
 
 SCHEMA_KEYS = ("study", "profile", "params", "commit", "started", "wall_s", "figures", "tables",
                "metrics", "timings", "claims")
-CLAIM_KEYS = ("id", "claim", "paper_value", "ours", "holds", "note")
+CLAIM_KEYS = ("id", "claim", "paper_value", "ours", "test", "verdict", "holds", "beyond", "interval", "note")
+PAPER_DIR = "paper"  # figures/paper/<study>/: the paper profile's outputs
 
 
 def git_commit(root: Path | None = None) -> str:
@@ -94,15 +99,44 @@ def format_value(v) -> str:
 
 def markdown_table(header, rows) -> str:
     cells = [[str(h) for h in header]] + [[format_value(c) for c in r] for r in rows]
-    lines = ["| " + " | ".join(cells[0]) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in cells[1:]]
+    lines = ["| " + " | ".join(_cell(c) for c in r) + " |" for r in cells]
+    lines.insert(1, "|" + "---|" * len(header))
     return "\n".join(lines) + "\n"
 
 
+def _cell(text: str) -> str:
+    """A Markdown table cell: ``|`` escaped, line breaks as spaces (header and body alike)."""
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+MARKS = {"holds": "✅ holds", "partial": "🟡 partial", "fails": "❌ fails", "untestable": "⚪ untestable"}
+
+
+def _ours(c) -> str:
+    ours = c["ours"]
+    if isinstance(ours, dict):
+        text = ", ".join(f"{k}: {format_value('—' if v is None else v)}" for k, v in ours.items())
+    else:
+        text = "—" if ours is None else format_value(ours)
+    ivl = c.get("interval")
+    if isinstance(ivl, list) and len(ivl) == 2 and all(isinstance(v, (int, float)) for v in ivl):
+        text += f" [{format_value(ivl[0])}, {format_value(ivl[1])}]"
+    return text
+
+
+def _paper(c) -> str:
+    return "— (beyond the paper)" if c.get("beyond") else ("—" if c["paper_value"] is None
+                                                            else format_value(c["paper_value"]))
+
+
 def scorecard_markdown(claims) -> str:
-    rows = [(c["id"], c["claim"], c["paper_value"], c["ours"],
-             "✅ holds" if c["holds"] else "❌ does not hold", c["note"]) for c in claims]
-    return markdown_table(("id", "claim (paper, in our words)", "paper", "ours", "holds", "note"), rows)
+    """The claims as a table: the paper's value, ours with its seed interval, the declared test,
+    the verdict level and the note; the paper's claims first, those beyond it after."""
+    ordered = [c for c in claims if not c.get("beyond")] + [c for c in claims if c.get("beyond")]
+    rows = [(c["id"], c["claim"], _paper(c), _ours(c), c.get("test", ""), MARKS.get(c.get("verdict"), "?"),
+             c["note"]) for c in ordered]
+    return (markdown_table(("id", "claim (paper, in our words)", "paper", f"ours [{claims_engine.INTERVAL}]",
+                            "test", "verdict", "note"), rows))
 
 
 class Run:
@@ -149,14 +183,36 @@ class Run:
                 self.tables.append(fname)
         return _Markdown(md)
 
-    def claim(self, id: str, claim: str, paper_value, ours, holds: bool, note: str = "") -> dict:
-        """Record one scorecard row; ``holds`` must be computed from our numbers."""
-        if any(c["id"] == id for c in self.claims):
-            raise ValueError(f"claim id {id!r} recorded twice")
-        row = {"id": id, "claim": claim, "paper_value": _plain_numbers(paper_value),
-               "ours": _plain_numbers(ours), "holds": bool(holds), "note": note}
+    def claim(self, verdict: claims_engine.Verdict) -> dict:
+        """Record one scorecard row: a :class:`studylib.claims.Verdict` computed by the engine from a
+        claim the study declared (nothing else is accepted: no hand-made ``holds``)."""
+        if not isinstance(verdict, claims_engine.Verdict):
+            raise TypeError("Run.claim takes a studylib.claims.Verdict (claim.evaluate(...)), "
+                            f"not {type(verdict).__name__}")
+        if any(c["id"] == verdict.id for c in self.claims):
+            raise ValueError(f"claim id {verdict.id!r} recorded twice")
+        row = verdict.row()
         self.claims.append(row)
         return row
+
+    def finish(self, verdicts, declared) -> "_Markdown":
+        """The notebook's last step: check that ``verdicts`` come from the ``declared`` claims
+        (the study's ``STUDY.claims``, every one scored once), record them, write results.json and
+        return the scorecard under its one-line summary."""
+        verdicts = list(verdicts)
+        claims_engine.check_declared(declared, verdicts)
+        missing = sorted({c.id for c in declared} - {v.id for v in verdicts})
+        if missing:
+            raise ValueError(f"declared claims not scored: {', '.join(missing)} (an undecidable one is "
+                             "evaluated as untestable, never dropped)")
+        for v in verdicts:
+            self.claim(v)
+        self.save()
+        return self.scorecard()
+
+    def summary(self) -> str:
+        """One line: how many of the paper's claims hold, and the beyond-paper rows apart."""
+        return claims_engine.headline(self.claims)
 
     # -- results.json -------------------------------------------------------------------------
     def document(self) -> dict:
@@ -181,13 +237,13 @@ class Run:
         validate(doc)
         path = self.out_dir / "results.json"
         tmp = path.with_suffix(".json.tmp")
-        tmp.write_text(json.dumps(doc, indent=1, sort_keys=False) + "\n")
+        tmp.write_text(json.dumps(doc, indent=1, sort_keys=False, allow_nan=False) + "\n")
         os.replace(tmp, path)
         return path
 
     def scorecard(self):
-        """The claims as a Markdown table (rendered by Jupyter)."""
-        return _Markdown(scorecard_markdown(self.claims))
+        """The claims as a Markdown table under a one-line summary (rendered by Jupyter)."""
+        return _Markdown(f"**{self.summary()}.**\n\n" + scorecard_markdown(self.claims))
 
 
 class _Markdown(str):
@@ -214,11 +270,32 @@ def validate(doc: dict) -> None:
     for i, c in enumerate(doc["claims"]):
         if not isinstance(c, dict) or set(c) != set(CLAIM_KEYS):
             raise ValueError(f"claims[{i}] must have exactly the keys {', '.join(CLAIM_KEYS)}")
-        if not isinstance(c["holds"], bool):
-            raise TypeError(f"claims[{i}].holds must be true or false")
-        for k in ("id", "claim", "note"):
+        if not isinstance(c["holds"], bool) or not isinstance(c["beyond"], bool):
+            raise TypeError(f"claims[{i}].holds and .beyond must be true or false")
+        if c["verdict"] not in claims_engine.LEVELS:
+            raise ValueError(f"claims[{i}].verdict must be one of {', '.join(claims_engine.LEVELS)}")
+        if c["holds"] != (c["verdict"] == "holds"):
+            raise ValueError(f"claims[{i}].holds must be true exactly when the verdict is 'holds'")
+        if c["beyond"] and c["paper_value"] is not None:
+            raise ValueError(f"claims[{i}] goes beyond the paper and cannot carry a paper value")
+        if c["interval"] is not None and not isinstance(c["interval"], (list, dict)):
+            raise TypeError(f"claims[{i}].interval must be null, [low, high] or a mapping of them")
+        for k in ("id", "claim", "note", "test"):
             if not isinstance(c[k], str):
                 raise TypeError(f"claims[{i}].{k} must be a string")
+    _check_finite(doc, "results")
+
+
+def _check_finite(obj, where: str) -> None:
+    """Strict JSON: no NaN or infinity anywhere (a value that cannot be computed is null)."""
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            _check_finite(v, f"{where}.{k}")
+    elif isinstance(obj, (list, tuple)):
+        for j, v in enumerate(obj):
+            _check_finite(v, f"{where}[{j}]")
+    elif isinstance(obj, float) and not math.isfinite(obj):
+        raise ValueError(f"{where} is not finite ({obj!r}): use null and say why in the note")
 
 
 def load(path) -> dict:
@@ -227,27 +304,70 @@ def load(path) -> dict:
     return doc
 
 
-def write_index(out_root: str | os.PathLike | None = None) -> Path:
-    """Regenerate ``<out_root>/README.md``: each study's scorecard, with links to its outputs."""
-    root = Path(out_root) if out_root else figures_root()
-    parts = ["# Regenerated results\n",
-             "Written by `studylib run` from each study's `results.json`; do not edit by hand.\n"]
-    docs = []
+def _load_all(root: Path, parts: list[str]) -> dict[str, dict]:
+    docs = {}
     for path in sorted(root.glob("*/results.json")):
         try:
-            docs.append((path.parent.name, load(path)))
+            docs[path.parent.name] = load(path)
         except (ValueError, TypeError) as exc:
-            parts.append(f"\n## {path.parent.name}\n\n`results.json` is invalid: {exc}\n")
+            parts.append(f"\n## {path.parent.name}\n\n`{path.relative_to(root.parent).as_posix()}` is invalid: {exc}\n")
+    return docs
+
+
+def _count_cell(d: dict | None) -> str:
+    if d is None:
+        return "not run"
+    c = claims_engine.counts(d["claims"])["paper"]
+    return (f"{c['holds']} / {c['n']} ({c['partial']} partial, {c['fails']} fail, "
+            f"{c['untestable']} untestable)")
+
+
+def _beyond_cell(d: dict | None) -> str:
+    if d is None:
+        return ""
+    b = claims_engine.counts(d["claims"])["beyond"]
+    return f"{b['holds']} / {b['n']}" if b["n"] else "—"
+
+
+def side_by_side_markdown(default: dict, paper: dict | None) -> str:
+    """One row a claim: the default profile's value and verdict beside the paper profile's."""
+    by_id = {c["id"]: c for c in paper["claims"]} if paper else {}
+    ordered = [c for c in default["claims"] if not c.get("beyond")] + [c for c in default["claims"] if c.get("beyond")]
+    rows = []
+    for c in ordered:
+        p = by_id.get(c["id"])
+        rows.append((c["id"], c["claim"], _paper(c), _ours(c), c.get("test", ""), MARKS.get(c["verdict"], "?"),
+                     _ours(p) if p else "", MARKS.get(p["verdict"], "?") if p else "not run", c["note"]))
+    return markdown_table(("id", "claim (paper, in our words)", "paper", "ours (default)", "test", "default",
+                           "ours (paper profile)", "paper profile", "note (default)"), rows)
+
+
+def write_index(out_root: str | os.PathLike | None = None) -> Path:
+    """Regenerate ``<out_root>/README.md``: each study's scorecard, with links to its outputs, and,
+    where ``<out_root>/paper/<study>/results.json`` exists, the paper profile's verdicts beside it."""
+    root = Path(out_root) if out_root else figures_root()
+    parts = ["# Regenerated results\n",
+             "Written by `studylib run` from each study's `results.json`; do not edit by hand. Verdict "
+             "levels (holds, partial, fails, untestable) are defined in `studylib/claims.py`; the counts are "
+             "of the paper's own claims, with the rows that go beyond the paper counted apart.\n"]
+    docs = _load_all(root, parts)
+    papers = _load_all(root / PAPER_DIR, parts) if (root / PAPER_DIR).is_dir() and root.name != PAPER_DIR else {}
     if docs:
-        rows = [(f"[{name}](#{name.lower()})", d["profile"],
-                 f"{sum(c['holds'] for c in d['claims'])} / {len(d['claims'])}",
-                 d["commit"][:12], f"{d['wall_s']:.0f} s") for name, d in docs]
-        parts.append("\n" + markdown_table(("study", "profile", "claims holding", "commit", "wall"), rows))
-    for name, d in docs:
+        rows = [(f"[{name}](#{name.lower()})", d["profile"], _count_cell(d), _beyond_cell(d),
+                 _count_cell(papers.get(name)), _beyond_cell(papers.get(name)),
+                 d["commit"][:12], f"{d['wall_s']:.0f} s") for name, d in docs.items()]
+        parts.append("\n" + markdown_table(("study", "profile", "paper's claims holding", "beyond the paper",
+                                            "paper profile: paper's claims holding", "paper profile: beyond",
+                                            "commit", "wall"), rows))
+    for name, d in docs.items():
         links = " · ".join(f"[{f}]({name}/{f})" for f in d["figures"] + d["tables"] if not f.endswith(".pdf"))
-        parts.append(f"\n## {name}\n\nProfile `{d['profile']}`, commit `{d['commit'][:12]}`, "
-                     f"{d['wall_s']:.0f} s.\n\n" + scorecard_markdown(d["claims"]) +
-                     (f"\nOutputs: {links}\n" if links else ""))
+        p = papers.get(name)
+        head = (f"\n## {name}\n\nProfile `{d['profile']}`, commit `{d['commit'][:12]}`, {d['wall_s']:.0f} s: "
+                f"{claims_engine.headline(d['claims'])}.")
+        if p is not None:
+            head += (f" Paper profile ([figures/paper/{name}]({PAPER_DIR}/{name}/results.json)), commit "
+                     f"`{p['commit'][:12]}`, {p['wall_s']:.0f} s: {claims_engine.headline(p['claims'])}.")
+        parts.append(head + "\n\n" + side_by_side_markdown(d, p) + (f"\nOutputs: {links}\n" if links else ""))
     path = root / "README.md"
     root.mkdir(parents=True, exist_ok=True)
     path.write_text("".join(parts))

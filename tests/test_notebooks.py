@@ -29,6 +29,8 @@ def test_notebook_ci_profile(name, tmp_path):
     assert doc["study"] == name and doc["profile"] == "ci" and doc["params"]["profile"] == "ci"
     assert doc["params"]["out_dir"] == str(folder), "the final folder, not the staging one"
     assert doc["claims"] and doc["metrics"]
+    declared = {c.id for c in studies.get(name).claims}
+    assert {c["id"] for c in doc["claims"]} == declared, "every declared claim is scored, nothing else"
     for f in doc["figures"] + doc["tables"]:
         assert (folder / f).stat().st_size > 0, f
     executed = nbformat.read(folder / f"{name}.ipynb", as_version=4)

@@ -9,7 +9,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from studylib import results  # noqa: E402
+from studylib import claims, results  # noqa: E402
+
+C1 = claims.Threshold("c1", "a holds", paper_value=0.1, op="<", threshold=0.2)
+C2 = claims.Order("c2", "b | c fails", paper_value="b < c", names=("b", "c"))
+C3 = claims.Threshold("c3", "beyond the paper", beyond=True, op=">", threshold=0.0)
 
 
 def _run(tmp_path):
@@ -22,8 +26,9 @@ def _run(tmp_path):
     run.metrics["rmse"] = np.float64(0.5)
     run.metrics["per_joint"] = np.array([0.1, 0.2])
     run.timings["train_s"] = 1.5
-    run.claim("c1", "a holds", 0.1, 0.11, True, "close")
-    run.claim("c2", "b fails", 1.0, 2.0, False, "plant differs")
+    run.claim(C1.evaluate([0.11, 0.12, 0.1], note="close"))
+    run.claim(C2.evaluate({"b": 2.0, "c": 1.0}, note="plant differs"))
+    run.claim(C3.evaluate(float("nan"), note="cannot be computed on this grid"))
     return run, md
 
 
@@ -33,7 +38,11 @@ def test_run_writes_valid_results(tmp_path):
     doc = results.load(path)
     assert doc["figures"] == ["fig1.png", "fig1.pdf"] and doc["tables"] == ["table1.csv", "table1.md"]
     assert doc["metrics"] == {"rmse": 0.5, "per_joint": [0.1, 0.2]}
-    assert [c["holds"] for c in doc["claims"]] == [True, False]
+    assert [c["holds"] for c in doc["claims"]] == [True, False, False]
+    assert [c["verdict"] for c in doc["claims"]] == ["holds", "fails", "untestable"]
+    assert doc["claims"][0]["interval"][0] < 0.11 < doc["claims"][0]["interval"][1]
+    assert doc["claims"][2]["ours"] is None and doc["claims"][2]["beyond"] and doc["claims"][2]["paper_value"] is None
+    json.loads(path.read_text(), parse_constant=lambda c: pytest.fail(f"{c} in results.json"))
     assert (tmp_path / "demo_study" / "fig1.png").stat().st_size > 0
     assert (tmp_path / "demo_study" / "table1.csv").read_text().splitlines() == ["model,rmse", "a,0.123457", "b,1"]
     assert "| a | 0.1235 |" in md and md._repr_markdown_() == md
@@ -56,6 +65,10 @@ def test_schema_rejects_bad_documents(tmp_path):
         ({**good, "metrics": {"x": float("nan")}}, ValueError),
         ({**good, "claims": [{**good["claims"][0], "holds": "yes"}]}, TypeError),
         ({**good, "claims": [{"id": "x"}]}, ValueError),
+        ({**good, "claims": [{**good["claims"][0], "verdict": "maybe"}]}, ValueError),
+        ({**good, "claims": [{**good["claims"][1], "holds": True}]}, ValueError),
+        ({**good, "claims": [{**good["claims"][2], "paper_value": 1.0}]}, ValueError),
+        ({**good, "claims": [{**good["claims"][0], "ours": float("nan")}]}, ValueError),
     ]:
         with pytest.raises(err):
             results.validate(broken)
@@ -64,7 +77,9 @@ def test_schema_rejects_bad_documents(tmp_path):
 def test_duplicate_claim_rejected(tmp_path):
     run, _ = _run(tmp_path)
     with pytest.raises(ValueError, match="twice"):
-        run.claim("c1", "again", 0, 0, True)
+        run.claim(C1.evaluate(0.1))
+    with pytest.raises(TypeError, match="Verdict"):
+        run.claim({"id": "c9", "holds": True})
 
 
 def test_index_lists_every_scorecard(tmp_path):
@@ -73,9 +88,26 @@ def test_index_lists_every_scorecard(tmp_path):
     (tmp_path / "broken").mkdir()
     (tmp_path / "broken" / "results.json").write_text(json.dumps({"study": "broken"}))
     text = results.write_index(tmp_path).read_text()
-    assert "| [demo_study](#demo_study) | ci | 1 / 2 |" in text
-    assert "✅ holds" in text and "❌ does not hold" in text and "[fig1.png](demo_study/fig1.png)" in text
+    assert "| [demo_study](#demo_study) | ci | 1 / 2 (0 partial, 1 fail, 0 untestable) | 0 / 1 | not run |" in text
+    assert "✅ holds" in text and "❌ fails" in text and "⚪ untestable" in text
+    assert "[fig1.png](demo_study/fig1.png)" in text and "b \\| c fails" in text
     assert "broken" in text and "invalid" in text
+    # the paper profile's verdicts beside the default's
+    paper = results.Run("demo_study", {"profile": "paper", "seed": 0}, tmp_path / "paper" / "demo_study")
+    paper.claim(C1.evaluate(0.3))
+    paper.claim(C2.evaluate({"b": 1.0, "c": 2.0}))
+    paper.save()
+    text = results.write_index(tmp_path).read_text()
+    assert "| 1 / 2 (0 partial, 1 fail, 0 untestable) | 0 / 1 | 1 / 2 (0 partial, 1 fail, 0 untestable) |" in text
+    row = next(line for line in text.splitlines() if line.startswith("| c2 |"))
+    assert row.count("❌ fails") == 1 and row.count("✅ holds") == 1
+
+
+def test_markdown_escapes_bars_in_header_cells_too():
+    md = results.markdown_table(("a | b", "c"), [("x | y", 1.0)])
+    head, rule, body = md.splitlines()
+    assert head == "| a \\| b | c |" and rule == "|---|---|"
+    assert body == "| x \\| y | 1 |"
 
 
 # ---------------------------------------------------------------- PDF sizes
@@ -107,3 +139,11 @@ def test_dense_scatter_of_the_wrist_study_is_rasterised(tmp_path):
     (pdf, png) = run.figure(fig, "fig_s1", formats=("pdf", "png"))
     plt.close(fig)
     assert pdf.stat().st_size <= MAX_PDF_BYTES, f"{pdf.stat().st_size // 1024} KB"
+
+
+def test_finish_scores_every_declared_claim_once(tmp_path):
+    run = results.Run("demo_study", {"profile": "ci"}, tmp_path)
+    with pytest.raises(ValueError, match="not scored"):
+        run.finish([C1.evaluate(0.1)], declared=(C1, C2))
+    md = run.finish([C1.evaluate(0.1), C2.evaluate({"b": 1.0, "c": 2.0})], declared=(C1, C2))
+    assert md.startswith("**2 of 2 of the paper's claims reproduced") and (tmp_path / "results.json").exists()

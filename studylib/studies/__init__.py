@@ -25,6 +25,7 @@ class Study:
     citation: str
     params: type[StudyParams]
     profiles: dict[str, dict] = field(default_factory=dict)  # "ci" and "paper" overrides
+    claims: tuple = ()  # the study's declared claims (studylib.claims kinds), fixed before any run
     path: Path | None = None  # the notebook, when not notebooks/<name>.ipynb
 
     @property
