@@ -18,6 +18,14 @@ module those import, followed transitively through ``import`` statements read wi
 the URDF builder and whatever else it imports, and nothing else: editing one plant rebuilds that
 plant's data only, editing a learner or a study rebuilds nothing. Parent packages'
 ``__init__.py`` files are not followed implicitly (``plants/__init__.py`` imports every plant).
+
+Modules that take part in generating data without deciding any of its values are left out of
+every key, and are not followed further: exactly the files named in :data:`NOT_GENERATING`
+(paths inside the package), today only ``progress.py``, the progress bars the plants and the
+trainer draw (a bar yields what it wraps, unchanged; its docstring keeps that promise). So an
+edit to the bars, or to the executor (``parallel.py``, which no generating module imports), keeps
+every data set. A module named there explicitly in ``code=`` is still covered. Anything else
+stays in: add to the list only a module whose edits cannot change a single stored value.
 """
 
 from __future__ import annotations
@@ -42,6 +50,10 @@ from .dataset import Dataset
 from .paths import data_root
 
 _PACKAGE_DIR = Path(__file__).resolve().parent  # studylib/; files are named relative to its parent
+
+# Package-internal files (relative to the package folder) that generate no data: left out of every
+# code digest when reached through an import (see the module docstring). Keep it narrow.
+NOT_GENERATING = frozenset({"progress.py"})
 
 
 # -- the code digest ----------------------------------------------------------------------------
@@ -114,10 +126,12 @@ def _as_tuple(code) -> tuple:
     return tuple(code) if isinstance(code, (tuple, list, set, frozenset)) else (code,)
 
 
-def source_files(code, root: Path | None = None) -> list[Path]:
+def source_files(code, root: Path | None = None, skip=NOT_GENERATING) -> list[Path]:
     """The module files of ``code`` and every package-internal module they import, transitively.
 
     ``root``: the package folder (default: studylib's own); only modules under it are followed.
+    ``skip``: files (relative to ``root``) left out, and not followed, when reached through an
+    import (default :data:`NOT_GENERATING`; ``skip=()`` follows everything).
     """
     root = Path(root) if root else _PACKAGE_DIR
     todo = [_start_file(obj, root) for obj in _as_tuple(code)]
@@ -126,7 +140,8 @@ def source_files(code, root: Path | None = None) -> list[Path]:
         path = todo.pop()
         if path not in seen:
             seen.add(path)
-            todo.extend(_imported_files(path, root) - seen)
+            todo.extend(f for f in _imported_files(path, root) - seen
+                        if f.relative_to(root).as_posix() not in skip)
     return sorted(seen)
 
 

@@ -37,12 +37,15 @@ import uuid
 import warnings
 from typing import Any, Callable, Iterable, Iterator
 
+from . import progress
+
 ENV_SCHEDULER = "STUDYLIB_SCHEDULER"
 ENV_JOBS = "STUDYLIB_JOBS"
 ONE_THREAD = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
 CONNECT_TIMEOUT_S = 10
 
 _task = threading.local()  # inside a task: where report() sends to, and whether it is on a worker
+# (progress bars learn the latter from _call, through progress.silenced: progress imports nothing here)
 
 
 def default_jobs() -> int:
@@ -77,11 +80,7 @@ class Executor:
         calls; ``desc`` draws a progress bar of finished tasks.
         """
         items = list(items)
-        bar = None
-        if desc is not None:
-            from .progress import tqdm
-
-            bar = tqdm(total=len(items), desc=desc)
+        bar = progress.tqdm(total=len(items), desc=desc) if desc is not None else None
 
         def done(i, result):
             if bar is not None:
@@ -215,13 +214,15 @@ def long_running() -> None:
 
 
 def _call(fn, item, sink, on_worker: bool = True):
-    """Run one task (on a worker: with torch on one thread) with the reporting sink set."""
+    """Run one task (on a worker: with torch on one thread and progress bars off) with the
+    reporting sink set."""
     if on_worker and "torch" in sys.modules:
         sys.modules["torch"].set_num_threads(1)
     previous = getattr(_task, "sink", None), getattr(_task, "on_worker", False)
     _task.sink, _task.on_worker = sink, on_worker
     try:
-        return fn(item)
+        with progress.silenced(on_worker):
+            return fn(item)
     finally:
         _task.sink, _task.on_worker = previous
 

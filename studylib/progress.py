@@ -4,15 +4,26 @@
 ``STUDYLIB_PROGRESS=text``: there the bars are plain text on stderr, which papermill echoes to the
 terminal (updated at most every few seconds). Anywhere else ``tqdm.auto`` picks the best form.
 
-Inside a task on a Dask worker (:mod:`studylib.parallel`) bars are off: a worker's stderr is the
-terminal that started the cluster (or the worker's own log), not the notebook's run.log, and the
-notebook already shows a bar of finished tasks.
+Inside a task on a Dask worker bars are off: a worker's stderr is the terminal that started the
+cluster (or the worker's own log), not the notebook's run.log, and the notebook already shows a
+bar of finished tasks. The executor says so: :mod:`studylib.parallel` runs a worker's task inside
+:func:`silenced`. This module imports nothing of studylib (the executor tells it, not the other
+way round).
+
+A bar never changes what it wraps (``tqdm(iterable)`` yields the same items in the same order),
+so this module generates no data: the data cache leaves it out of every data key
+(``studylib.cache.NOT_GENERATING``). Keep it that way.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
+import threading
 from functools import partial
+from typing import Iterator
+
+_state = threading.local()  # .silent: bars off in this thread (set by silenced())
 
 
 def _choose():
@@ -25,15 +36,26 @@ def _choose():
     return auto_tqdm
 
 
-def _on_worker() -> bool:
-    from . import parallel
+@contextlib.contextmanager
+def silenced(when: bool = True) -> Iterator[None]:
+    """Bars created in this thread within the block are disabled (when ``when``; a block nested
+    in a silenced one stays silenced)."""
+    previous = getattr(_state, "silent", False)
+    _state.silent = previous or bool(when)
+    try:
+        yield
+    finally:
+        _state.silent = previous
 
-    return bool(getattr(parallel._task, "on_worker", False))
+
+def is_silenced() -> bool:
+    """True inside :func:`silenced` (in this thread)."""
+    return bool(getattr(_state, "silent", False))
 
 
 def tqdm(*args, **kwargs):
-    """``tqdm.auto.tqdm`` with the same arguments (text form under ``studylib run``; disabled in a
-    task on a Dask worker)."""
-    if _on_worker():
+    """``tqdm.auto.tqdm`` with the same arguments (text form under ``studylib run``; disabled
+    within :func:`silenced`, i.e. in a task on a Dask worker)."""
+    if is_silenced():
         kwargs["disable"] = True
     return _choose()(*args, **kwargs)

@@ -185,3 +185,51 @@ def test_cache_rebuilds_only_the_edited_plants_data(tmp_path, monkeypatch):
     assert made == ["a", "b", "b"], "a plant edit rebuilds that plant's data only"
     doc = json.loads(cache.paths("b", {"n": 3}, "fakelib.plants.b")[1].read_text())
     assert doc["code"]["files"] == ["fakelib/plants/b.py", "fakelib/sim.py", "fakelib/urdf.py"]
+
+
+# ---------------------------------------------------------------- data keys follow what generates them
+
+PLANTS = ("plants.wrist", "plants.arms", "plants.arm2r", "plants.fin", "plants.flexure")
+# what studies 01 and 05 key their flexure runs and GAN cells on (lnn_flexure._plant_code, gan_ik_id.CELL_CODE)
+STUDY_CODE = {"01 runs": ("plants.flexure", "signals", "trajectories"),
+              "05 cells": ("learners.mlp", "learners.gan", "trainer", "metrics")}
+
+
+def _package_copy(tmp_path):
+    import shutil
+
+    src = Path(studylib.cache.__file__).parent
+    dst = tmp_path / "studylib"
+    shutil.copytree(src, dst, ignore=shutil.ignore_patterns("__pycache__"))
+    return dst
+
+
+def _keys(pkg):
+    keys = {m: code_digest(f"studylib.{m}", root=pkg) for m in PLANTS}
+    keys.update({name: code_digest(tuple(f"studylib.{m}" for m in mods), root=pkg)
+                 for name, mods in STUDY_CODE.items()})
+    return keys
+
+
+def test_executor_and_progress_bars_are_in_no_data_key(tmp_path):
+    pkg = _package_copy(tmp_path)
+    for m in PLANTS:
+        names = {f.relative_to(pkg).as_posix() for f in source_files(f"studylib.{m}", root=pkg)}
+        assert "sim.py" in names and f"{m.replace('.', '/')}.py" in names
+        assert not names & {"parallel.py", "progress.py", "cache.py"}, (m, names)
+    before = _keys(pkg)
+    assert len(set(before.values())) == len(before)
+    for name in ("parallel.py", "progress.py"):
+        _edit(pkg / name, "\nEDITED = True\n")
+    assert _keys(pkg) == before, "an edit to the executor or the progress bars must keep every data key"
+    # named explicitly, progress is covered like any module
+    assert code_digest("studylib.progress", root=pkg) != ""
+
+    _edit(pkg / "plants" / "wrist.py")
+    after_plant = _keys(pkg)
+    assert [k for k in before if after_plant[k] != before[k]] == ["plants.wrist"]
+
+    _edit(pkg / "sim.py")
+    after_sim = _keys(pkg)
+    assert all(after_sim[m] != after_plant[m] for m in PLANTS), "every plant runs the simulator"
+    assert after_sim["05 cells"] == before["05 cells"], "GAN cells do not run the simulator"
