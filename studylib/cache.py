@@ -3,9 +3,11 @@
 A generated data set is stored under a key derived from the parameters that produced it and from
 the source code that generates it: ``data/<namespace>/<key>.npz`` plus ``<key>.json``, a small
 manifest holding the parameters, the code digest and the files it covers, the array shapes and
-the SHA-256 of the npz file. Files are written atomically (temporary file, then ``os.replace``),
-arrays are loaded with ``allow_pickle=False``, and an entry whose checksum no longer matches is
-deleted and rebuilt.
+the SHA-256 of the npz file. Files are written atomically (temporary file, then ``os.replace``)
+with the permissions the umask gives any new file (so workers running as other users of a group
+can reuse them), and arrays are loaded with ``allow_pickle=False``. An entry is used only when its
+npz matches the manifest's checksum and the manifest names the namespace, key, parameters and
+code digest asked for; any other entry at that place is corrupt: it is deleted and rebuilt.
 
     cache = Cache()                                         # data/ at the repository root
     ds = cache.dataset("wrist", params, make, code=WristPlant)   # make() -> Dataset
@@ -31,6 +33,7 @@ stays in: add to the list only a module whose edits cannot change a single store
 from __future__ import annotations
 
 import ast
+import contextlib
 import hashlib
 import io
 import json
@@ -200,10 +203,26 @@ def _sha256(path: Path) -> str:
     return h.hexdigest()
 
 
+def _umask() -> int:
+    """The process's umask, read without changing it where the OS allows (Linux), else by the
+    set-and-restore idiom."""
+    with contextlib.suppress(OSError, ValueError):
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 def _atomic_write(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically, as readable as the umask makes a new file (mkstemp
+    alone would make it its owner's only)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        if hasattr(os, "fchmod"):
+            os.fchmod(fd, 0o666 & ~_umask())
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
@@ -222,31 +241,47 @@ class Cache:
 
     def paths(self, namespace: str, params, code=()) -> tuple[Path, Path]:
         """(npz, manifest) of the entry for ``params`` made by ``code`` (see the module doc)."""
-        key = cache_key(namespace, params, code_digest(code))
+        return self._paths(namespace, params, code_digest(code))
+
+    def _paths(self, namespace: str, params, digest: str) -> tuple[Path, Path]:
+        key = cache_key(namespace, params, digest)
         folder = self.root / namespace
         return folder / f"{key}.npz", folder / f"{key}.json"
 
     def load(self, namespace: str, params, code=()) -> dict[str, np.ndarray] | None:
-        """The cached arrays, or None when absent or corrupt (a corrupt entry is removed)."""
-        npz, manifest = self.paths(namespace, params, code)
+        """The cached arrays, or None when absent or corrupt (a corrupt entry is removed): a
+        checksum that does not match, or a manifest naming another namespace, key, parameters or
+        code digest than the ones asked for."""
+        return self._load(namespace, params, code_digest(code))
+
+    def _load(self, namespace: str, params, digest: str) -> dict[str, np.ndarray] | None:
+        npz, manifest = self._paths(namespace, params, digest)
         if not (npz.exists() and manifest.exists()):
             return None
         try:
-            expected = json.loads(manifest.read_text())["sha256"]
-            if _sha256(npz) != expected:
+            doc = json.loads(manifest.read_text())
+            asked = {"namespace": namespace, "key": npz.stem, "params": _plain(params), "code": digest}
+            found = {"namespace": doc.get("namespace"), "key": doc.get("key"), "params": doc.get("params"),
+                     "code": (doc.get("code") or {}).get("sha256")}
+            wrong = [k for k in asked if found[k] != asked[k]]
+            if wrong:
+                raise ValueError(f"its manifest names other {', '.join(wrong)} than asked for")
+            if _sha256(npz) != doc["sha256"]:
                 raise ValueError("checksum mismatch")
             with np.load(npz, allow_pickle=False) as f:
                 return {k: f[k] for k in f.files}
-        except Exception as exc:  # corrupt manifest, npz or checksum: rebuild
+        except Exception as exc:  # corrupt manifest, npz or checksum, or another entry's: rebuild
             warnings.warn(f"cache entry {npz.name} in {namespace!r} is corrupt ({exc}); rebuilding",
-                          stacklevel=2)
+                          stacklevel=3)
             npz.unlink(missing_ok=True)
             manifest.unlink(missing_ok=True)
             return None
 
     def save(self, namespace: str, params, arrays: dict[str, np.ndarray], code=()) -> Path:
-        digest, files = code_digest(code), _names(source_files(code), _PACKAGE_DIR)
-        npz, manifest = self.paths(namespace, params, code)
+        return self._save(namespace, params, arrays, code_digest(code), _names(source_files(code), _PACKAGE_DIR))
+
+    def _save(self, namespace: str, params, arrays: dict[str, np.ndarray], digest: str, files: list[str]) -> Path:
+        npz, manifest = self._paths(namespace, params, digest)
         arrays = {k: np.asarray(v) for k, v in arrays.items()}
         objects = [k for k, v in arrays.items() if v.dtype.hasobject]
         if objects:

@@ -1,4 +1,6 @@
 import json
+import os
+import stat
 import textwrap
 from pathlib import Path
 
@@ -233,3 +235,55 @@ def test_executor_and_progress_bars_are_in_no_data_key(tmp_path):
     after_sim = _keys(pkg)
     assert all(after_sim[m] != after_plant[m] for m in PLANTS), "every plant runs the simulator"
     assert after_sim["05 cells"] == before["05 cells"], "GAN cells do not run the simulator"
+
+
+# ---------------------------------------------------------------- a cache that checks what it returns
+
+
+def test_an_entry_of_other_parameters_under_a_key_is_not_returned(tmp_path):
+    import shutil
+
+    cache = Cache(tmp_path)
+    cache.save("demo", {"n": 1}, {"x": np.ones(3)})
+    src_npz, src_json = cache.paths("demo", {"n": 1})
+    dst_npz, dst_json = cache.paths("demo", {"n": 2})
+    shutil.copy(src_npz, dst_npz)  # another entry, its checksum intact, placed under n=2's key
+    shutil.copy(src_json, dst_json)
+    with pytest.warns(UserWarning, match="other key, params"):
+        assert cache.load("demo", {"n": 2}) is None
+    assert not dst_npz.exists() and not dst_json.exists(), "the misplaced entry is removed"
+    np.testing.assert_array_equal(cache.load("demo", {"n": 1})["x"], np.ones(3)), "the right one stays"
+
+    # the right key but a manifest edited to other parameters, namespace or code digest
+    for field, value in (("params", {"n": 9}), ("namespace", "other"), ("code", {"sha256": "0" * 64, "files": []})):
+        cache.save("demo", {"n": 1}, {"x": np.ones(3)})
+        doc = json.loads(src_json.read_text())
+        doc[field] = value
+        src_json.write_text(json.dumps(doc))
+        with pytest.warns(UserWarning, match=f"other {field}"):
+            assert cache.load("demo", {"n": 1}) is None
+    made = cache.get_or_make("demo", {"n": 1}, lambda: {"x": np.zeros(2)})
+    np.testing.assert_array_equal(made["x"], np.zeros(2))
+
+
+def test_manifest_parameters_of_every_kind_match_after_the_round_trip(tmp_path):
+    cache = Cache(tmp_path)
+    params = {"f": 0.1, "big": 1e300, "nan": float("nan"), "inf": -np.inf, "t": (1, 2.5), "arr": np.arange(3.0),
+              "np": np.float32(0.25), "none": None, "b": True, "nested": {"k": [1, {"z": "s"}]}}
+    cache.save("demo", params, {"x": np.ones(1)})
+    assert cache.load("demo", params) is not None
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o002, 0o077])
+def test_cache_files_respect_the_umask(tmp_path, umask):
+    previous = os.umask(umask)
+    try:
+        cache = Cache(tmp_path / "data")
+        cache.save("demo", {"n": 1}, {"x": np.ones(3)})
+        npz, manifest = cache.paths("demo", {"n": 1})
+        assert studylib.cache._umask() == umask
+    finally:
+        os.umask(previous)
+    for path in (npz, manifest):
+        assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~umask, path.name
+    assert stat.S_IMODE(npz.parent.stat().st_mode) == 0o777 & ~umask
