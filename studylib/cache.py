@@ -12,6 +12,12 @@ code digest asked for; any other entry at that place is corrupt: it is deleted a
     cache = Cache()                                         # data/ at the repository root
     ds = cache.dataset("wrist", params, make, code=WristPlant)   # make() -> Dataset
     arrays = cache.get_or_make("demo", params, make, code=studylib.trajectories)
+    scores = cache.map("sweep", keys, train_one, items, code=CELL_CODE)   # a cached sweep
+
+:meth:`Cache.map` is the sweep's cache: it loads the cells already stored, runs the missing ones
+on the executor (:mod:`studylib.parallel`), stores each as it finishes and returns all of them in
+input order, so an interrupted sweep resumes where it stopped. :func:`array_digest` names arrays
+by their content (dtype, shape and bytes), for keys that follow data whatever produced them.
 
 ``code`` names what generates the data: modules, classes or functions of studylib (or dotted
 module names). Its digest (:func:`code_digest`) covers their module files and every studylib
@@ -45,10 +51,11 @@ import types
 import warnings
 from dataclasses import asdict, is_dataclass
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from . import parallel
 from .dataset import Dataset
 from .paths import data_root
 
@@ -195,6 +202,35 @@ def cache_key(namespace: str, params, code_digest: str = "") -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+def array_digest(arrays) -> str:
+    """SHA-256 hex digest of arrays' content: for each array its dtype, shape and bytes.
+
+    ``arrays``: a mapping of names to arrays (names are part of the digest, order is not), a
+    sequence of arrays (order is), or one array; anything ``np.asarray`` takes. Equal values of
+    another dtype (float32 vs float64, int vs float) or shape ((6,) vs (2, 3)) give another
+    digest; the memory layout (C or Fortran order, a view or a copy) and the byte order do not.
+    Object arrays are refused (their bytes are pointers).
+    """
+    if isinstance(arrays, Mapping):
+        named = [(str(k), arrays[k]) for k in sorted(arrays, key=str)]
+        h = hashlib.sha256(b"mapping")
+    elif isinstance(arrays, (list, tuple)):
+        named = [(str(i), a) for i, a in enumerate(arrays)]
+        h = hashlib.sha256(b"sequence")
+    else:
+        named = [("", arrays)]
+        h = hashlib.sha256(b"array")
+    for name, value in named:
+        a = np.asarray(value)
+        if a.dtype.hasobject:
+            raise ValueError(f"array_digest: {name or 'the array'} is an object array")
+        if a.dtype.byteorder == ">":
+            a = a.astype(a.dtype.newbyteorder("<"))
+        a = np.ascontiguousarray(a)
+        h.update(json.dumps([name, a.dtype.str, list(a.shape)]).encode() + b"\0" + a.tobytes())
+    return h.hexdigest()
+
+
 def _sha256(path: Path) -> str:
     h = hashlib.sha256()
     with open(path, "rb") as fh:
@@ -310,6 +346,68 @@ class Cache:
             arrays = make()
             self.save(namespace, params, arrays, code)
         return arrays
+
+    def map(self, namespace: str | Sequence[str], keys: Sequence, fn: Callable, items: Sequence,
+            code=(), *, jobs: int | None = None, scheduler: str | None = None, limit: int | None = None,
+            desc: str | None = None, encode: Callable[[Any], dict] | None = None,
+            decode: Callable[[dict], Any] | None = None) -> list:
+        """``[fn(item) for item in items]`` through the cache: the stored results are loaded, the
+        missing ones computed on the executor, each stored as it finishes; all in input order.
+
+        ``keys[i]`` are the parameters that identify ``items[i]``'s result (as ``params`` of
+        :meth:`get_or_make`), under ``namespace`` (one for all, or one per item) and ``code``
+        (what computes it, digested once for the call). Items of equal namespace and key are
+        computed once. An interrupted call (an error, Ctrl-C) keeps what had finished: the next
+        call computes only what is still missing, none twice.
+
+        ``jobs``, ``scheduler``: as :func:`studylib.parallel.executor` (default
+        ``STUDYLIB_SCHEDULER``, else a local cluster of ``STUDYLIB_JOBS`` or all cores; with one
+        item to compute and no ``jobs`` given, it runs here). ``limit``: tasks in flight (default
+        twice the workers). ``desc``: a progress bar, labelled ``"{desc}: M of N"``.
+        ``encode(result) -> {name: array}`` and ``decode(arrays) -> result`` convert results for
+        storage (default: results are already such dicts); every result returned, computed now
+        or loaded, has been through ``decode(encode(...))``, so a resumed run returns exactly what
+        a fresh one does.
+        """
+        keys, items = list(keys), list(items)
+        if len(keys) != len(items):
+            raise ValueError(f"Cache.map: {len(keys)} keys for {len(items)} items")
+        spaces = [namespace] * len(keys) if isinstance(namespace, str) else list(namespace)
+        if len(spaces) != len(keys):
+            raise ValueError(f"Cache.map: {len(spaces)} namespaces for {len(items)} items")
+        encode = encode or (lambda result: result)
+        decode = decode or dict
+        digest, files = code_digest(code), _names(source_files(code), _PACKAGE_DIR)
+        where: dict[str, list[int]] = {}  # each distinct entry -> the indices it answers
+        for i, (ns, key) in enumerate(zip(spaces, keys)):
+            where.setdefault(cache_key(ns, key, digest), []).append(i)
+        results: list = [None] * len(items)
+        first = []  # the first index of each entry still to compute
+        for indices in where.values():
+            i = indices[0]
+            hit = self._load(spaces[i], keys[i], digest)
+            if hit is None:
+                first.append(i)
+            else:
+                for k in indices:
+                    results[k] = decode(hit)
+        if not first:
+            return results
+        ids = {i: id_ for id_, indices in where.items() for i in indices[:1]}
+
+        def done(j, result):
+            i = first[j]
+            arrays = encode(result)
+            self._save(spaces[i], keys[i], arrays, digest, files)
+            for k in where[ids[i]]:
+                results[k] = decode({name: np.asarray(v) for name, v in arrays.items()})
+
+        if jobs is None and len(first) == 1:
+            jobs = 1
+        with parallel.executor(jobs, scheduler) as ex:
+            ex.map(fn, [items[i] for i in first], limit=limit or 2 * ex.jobs, on_done=done,
+                   desc=f"{desc}: {len(first)} of {len(items)}" if desc else None)
+        return results
 
     def dataset(self, namespace: str, params, make: Callable[[], Dataset], *, code) -> Dataset:
         """Like :meth:`get_or_make` for a :class:`~studylib.dataset.Dataset` (``make() -> Dataset``).

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import studylib.cache
-from studylib import trajectories
+from studylib import parallel, trajectories
 from studylib.cache import Cache, cache_key, code_digest, source_files
 from studylib.plants import Dataset
 from studylib.plants.wrist import WristPlant
@@ -287,3 +287,91 @@ def test_cache_files_respect_the_umask(tmp_path, umask):
     for path in (npz, manifest):
         assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~umask, path.name
     assert stat.S_IMODE(npz.parent.stat().st_mode) == 0o777 & ~umask
+
+
+# ---------------------------------------------------------------- the cached map (sweeps)
+
+CALLS: list = []
+
+
+def _cell(item):
+    """A sweep cell: fails on the item marked 'boom' (an interruption), else squares."""
+    CALLS.append(item["x"])
+    if item.get("boom"):
+        raise KeyboardInterrupt
+    return {"y": np.array([item["x"] ** 2, 0.5]), "label": np.array("x%d" % item["x"])}
+
+
+def test_cached_map_resumes_after_an_interruption_computing_only_missing_cells(tmp_path):
+    cache = Cache(tmp_path)
+    items = [{"x": x} for x in range(6)]
+    keys = [{"x": x} for x in range(6)]
+    CALLS.clear()
+    broken = [dict(it, boom=it["x"] == 3) for it in items]
+    with pytest.raises(KeyboardInterrupt):
+        cache.map("sweep", keys, _cell, broken, code=trajectories, jobs=1)
+    assert CALLS == [0, 1, 2, 3]
+    CALLS.clear()
+    got = cache.map("sweep", keys, _cell, items, code=trajectories, jobs=1)
+    assert CALLS == [3, 4, 5], "only the cells not stored before the interruption"
+    assert [float(r["y"][0]) for r in got] == [0, 1, 4, 9, 16, 25] and str(got[5]["label"]) == "x5"
+    CALLS.clear()
+    again = cache.map("sweep", keys, _cell, items, code=trajectories, jobs=1, desc="cells")
+    assert CALLS == [], "a complete sweep computes nothing"
+    for a, b in zip(got, again):
+        assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) and a[k].dtype == b[k].dtype for k in a)
+    # the code is part of every key: other code, every cell again
+    CALLS.clear()
+    cache.map("sweep", keys, _cell, items, code=WristPlant, jobs=1)
+    assert CALLS == [0, 1, 2, 3, 4, 5]
+
+
+def test_cached_map_computes_equal_keys_once_and_converts_results(tmp_path):
+    cache = Cache(tmp_path)
+    CALLS.clear()
+    items = [{"x": x} for x in (2, 7, 2, 7, 2)]
+    encode = lambda r: {"y": r["y"]}  # noqa: E731
+    decode = lambda a: float(a["y"][0])  # noqa: E731
+    got = cache.map(["a", "b", "a", "b", "c"], items, _cell, items, jobs=1, encode=encode, decode=decode)
+    assert got == [4.0, 49.0, 4.0, 49.0, 4.0]
+    assert sorted(CALLS) == [2, 2, 7], "one computation per (namespace, key)"
+    with pytest.raises(ValueError, match="2 keys for 3 items"):
+        cache.map("a", items[:2], _cell, items[:3], jobs=1)
+
+
+def _slow_cell(item):
+    import time
+
+    time.sleep(0.05 * (3 - item % 3))  # finishes out of order
+    return {"y": np.array(float(item))}
+
+
+def test_cached_map_on_a_local_cluster_stores_each_cell_and_keeps_the_order(tmp_path, monkeypatch):
+    monkeypatch.delenv(parallel.ENV_SCHEDULER, raising=False)
+    cache = Cache(tmp_path)
+    got = cache.map("par", [{"i": i} for i in range(6)], _slow_cell, list(range(6)), jobs=2)
+    assert [float(r["y"]) for r in got] == [0, 1, 2, 3, 4, 5]
+    assert len(list((tmp_path / "par").glob("*.npz"))) == 6
+    back = cache.map("par", [{"i": i} for i in range(6)], pytest.fail, list(range(6)), jobs=2)
+    assert [float(r["y"]) for r in back] == [0, 1, 2, 3, 4, 5]
+
+
+# ---------------------------------------------------------------- array digests
+
+
+def test_array_digest_keeps_dtype_and_shape_not_layout():
+    from studylib.cache import array_digest
+
+    a = np.arange(6.0).reshape(2, 3)
+    assert array_digest(a) == array_digest(a.copy()) == array_digest(np.asfortranarray(a))
+    assert array_digest(a) == array_digest(a.astype(">f8")), "byte order is not content"
+    assert array_digest(a) != array_digest(a.astype(np.float32)), "dtype is content"
+    assert array_digest(a) != array_digest(a.ravel()), "shape is content"
+    assert array_digest(np.arange(3)) != array_digest(np.arange(3.0))
+    assert array_digest({"x": a, "y": a[0]}) == array_digest({"y": a[0], "x": a})
+    assert array_digest({"x": a, "y": a[0]}) != array_digest({"x": a[0], "y": a})
+    assert array_digest([a, a[0]]) != array_digest([a[0], a])
+    assert array_digest({"0": a}) != array_digest([a]) != array_digest(a)
+    assert len(array_digest(a)) == 64
+    with pytest.raises(ValueError, match="object"):
+        array_digest({"o": np.array([{}], dtype=object)})
