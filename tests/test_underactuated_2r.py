@@ -125,43 +125,122 @@ def test_training_learns_a_smooth_map(P):
     assert u2.abs_error_pct(y, pred, np.ptp(y)).max() < 10
 
 
-def test_abs_error_pct_and_convergence_rule():
+def test_abs_error_pct():
     assert u2.abs_error_pct([0, 1, 2], [0.1, 1.1, 1.9], 2.0) == pytest.approx(5.0)
-    it = np.arange(11) * 10
-    flat = np.column_stack([np.r_[40, 10, 8, 7, 6.5, 6.2, 6.1, 6.05, 6.0, 6.0, 5.98]])
-    assert u2.converged(it, flat)["converged"]
-    falling = np.column_stack([np.r_[40, 30, 25, 20, 16, 13, 11, 9, 7, 5, 3]])
-    assert not u2.converged(it, falling)["converged"]
-    stuck = np.column_stack([np.full(11, 30.0)])
-    assert not u2.converged(it, stuck)["converged"], "no learning is not convergence"
+    np.testing.assert_allclose(u2.abs_error_pct([0, 1], [[0, 1], [1, 0]], 1.0), [0.0, 100.0])
 
 
-def _metrics(paper_train=4.0, paper_unseen=30.0, hist_unseen=8.0, mis_unseen=12.0, gain=0.02):
-    ev = lambda sets, all_: {"sets_pct": sets, "sets_pct_std": 0.1, "all_pct": all_}  # noqa: E731
-    return {"paper_net": {"train": ev(paper_train, paper_train), "unseen": ev(paper_train, paper_unseen),
-                          "long": ev(paper_train * 0.8, paper_train * 0.8)},
-            "history_net": {"train": ev(3.0, 3.5), "unseen": ev(3.0, hist_unseen)},
-            "physics": {"exact": {"train_pct": 0.0, "unseen_pct": 0.0},
-                        "mis": {"train_pct": 9.0, "unseen_pct": mis_unseen}},
-            "convergence": {"converged": gain < 0.1, "tail_gain": gain, "start_pct": 40, "at_tail_pct": 4.1,
-                            "end_pct": 4.0},
-            "n_seeds": 3, "iterations": 100000, "model_error": 0.2, "history_lags": 5,
-            "long_iterations": 1000000, "n_sets": 75}
+# -- the scorecard on hand-made numbers ---------------------------------------------------------
+def _ev(sets, all_=None):
+    """An evaluate() record from per-seed errors (all samples default to the sets' errors)."""
+    sets = list(sets)
+    all_ = list(sets if all_ is None else all_)
+    return {"sets_pct": float(np.mean(sets)), "sets_pct_std": float(np.std(sets)), "sets_pct_seeds": sets,
+            "all_pct": float(np.mean(all_)), "all_pct_std": float(np.std(all_)), "all_pct_seeds": all_}
 
 
-def test_claims_decided_by_numbers():
-    got = {c["id"]: c for c in u2.claims(_metrics())}
-    assert got["avg_abs_error"]["holds"] and got["converges"]["holds"]
-    assert not got["generalises_unseen"]["holds"]
-    assert got["history_generalises"]["holds"] and got["friction_uncertainty_hurts_models"]["holds"]
-    bad = {c["id"]: c for c in u2.claims(_metrics(paper_train=15.0, paper_unseen=9.0, hist_unseen=9.5,
-                                                  mis_unseen=5.0, gain=0.3))}
-    assert not bad["avg_abs_error"]["holds"] and not bad["converges"]["holds"]
-    assert bad["generalises_unseen"]["holds"] and not bad["history_generalises"]["holds"]
-    assert not bad["friction_uncertainty_hurts_models"]["holds"]
-    assert got["avg_abs_error"]["paper_value"] == 4.9
-    for c in got.values():
-        assert set(c) == {"id", "claim", "paper_value", "ours", "holds", "note"}
+def _metrics(train=(4.0, 4.3, 3.8), long=(3.9, 4.1, 3.7), start=(38.0, 36.0, 37.0), unseen=(30.0, 29.0, 31.0),
+             hist_unseen=(8.0, 7.5, 8.4), mis_train=12.0, sweeps=None):
+    paper = {"train": _ev(train), "unseen": _ev(train, unseen), "long": _ev(long), "long_unseen": _ev(long, unseen)}
+    if sweeps is not None:
+        paper["sweeps"] = _ev(sweeps)
+    return {"paper_net": paper,
+            "history_net": {"train": _ev((3.0, 3.1, 2.9)), "unseen": _ev((3.0, 3.1, 2.9), hist_unseen)},
+            "physics": {"exact": {"train_pct": 0.01, "unseen_pct": 0.02},
+                        "mis": {"train_pct": mis_train, "unseen_pct": mis_train + 5}},
+            "learning": {"x": [0.0, 1.0, 3.0], "iterations": [0, 100000, 300000],
+                         "sets_pct_seeds": [list(start), list(train), list(long)]},
+            "n_seeds": len(train), "iterations": 100000, "long_iterations": 300000, "sweep_iterations": 7500000,
+            "model_error": 0.2, "history_lags": 5, "n_sets": 75}
+
+
+def _verdicts(**kw):
+    return {v.id: v for v in u2.claims(_metrics(**kw))}
+
+
+def test_every_declared_claim_is_scored_once_and_strict_json():
+    import json
+
+    vs = u2.claims(_metrics())
+    assert [v.id for v in vs] == [c.id for c in u2.CLAIMS]
+    assert u2.STUDY.claims == u2.CLAIMS
+    for v in vs:
+        json.dumps(v.row(), allow_nan=False)
+    beyond = {c.id for c in u2.CLAIMS if c.beyond}
+    assert beyond == {"generalises_unseen", "history_generalises", "history_beats_time_input",
+                      "friction_uncertainty_hurts_models"}, "the paper tests only on its training run"
+    assert all(c.paper_value is None for c in u2.CLAIMS if c.beyond)
+    assert {c.paper_value for c in u2.CLAIMS if c.id.startswith("avg_abs_error")} == {4.9}
+
+
+def test_paper_like_numbers_hold_and_flipped_numbers_fail():
+    good = _verdicts(sweeps=(4.5, 4.8, 4.4))
+    for cid in ("avg_abs_error", "avg_abs_error_sweeps", "converges", "history_generalises",
+                "history_beats_time_input", "friction_uncertainty_hurts_models"):
+        assert good[cid].verdict == "holds", (cid, good[cid].reason)
+    assert good["generalises_unseen"].verdict == "fails"
+    bad = _verdicts(train=(15.0, 14.8, 15.3), sweeps=(12.0, 11.0, 13.0), unseen=(9.0, 8.8, 9.1),
+                    hist_unseen=(12.0, 12.5, 11.8), mis_train=10.0)
+    for cid in ("avg_abs_error", "avg_abs_error_sweeps", "history_generalises", "history_beats_time_input",
+                "friction_uncertainty_hurts_models"):
+        assert bad[cid].verdict == "fails", (cid, bad[cid].reason)
+    assert bad["generalises_unseen"].verdict == "holds"
+
+
+def test_an_interval_across_the_threshold_is_not_holds():
+    v = _verdicts(train=(6.0, 13.0, 8.0))["avg_abs_error"]          # mean 9.0 <= 9.8, interval beyond
+    assert v.verdict == "partial" and v.interval[1] > u2.ERROR_LIMIT
+
+
+def test_converges_cannot_pass_on_a_curve_still_falling():
+    """The old rule (the last fifth of the 100,000 gains < 10 %) passed a curve that training on
+    still lowers by 11 %; read against the long run it must not hold."""
+    still_falling = _verdicts(train=(14.9, 15.4, 14.8), long=(12.6, 13.3, 13.3))["converges"]
+    assert still_falling.verdict == "fails"
+    assert _verdicts(start=(4.1, 4.3, 4.0))["converges"].verdict == "fails", "no learning is not convergence"
+    noisy = _verdicts(long=(3.0, 4.3, 4.4))["converges"]                # mean within 10 %, one seed not
+    assert noisy.verdict != "holds"
+
+
+def test_untestable_when_the_profile_does_not_train_far_enough(P):
+    v = _verdicts(sweeps=None)["avg_abs_error_sweeps"]
+    assert v.verdict == "untestable" and "7,500,000" in v.note
+    assert u2.paper_checkpoints(P) == [P.iterations], "ci does not reach 100,000 sweeps"
+    full = studies.resolve(u2.STUDY, "paper")
+    assert u2.paper_checkpoints(full) == [100000, 7500000] and full.long_iterations >= 7500000
+    m = _metrics()
+    m["learning"] = {"x": [0.0, 1.0], "iterations": [0, 100000], "sets_pct_seeds": [[38.0, 36.0], [4.0, 4.2]]}
+    assert u2.claims(m)[2].verdict == "untestable", "no point past the paper's count: cannot level off"
+
+
+def test_friction_claim_compares_on_one_run():
+    """The model's error on the unseen run is not set against the network's on its own sets."""
+    v = _verdicts(mis_train=3.0)["friction_uncertainty_hurts_models"]   # mis-identified model better on the training run
+    assert v.verdict == "fails"
+
+
+def test_collect_metrics_end_to_end(P):
+    """Small fits on a synthetic run: the metrics the notebook records and a full scorecard."""
+    import json
+
+    from studylib.results import _check_number_tree
+
+    ds, ds_test = _ds(), _ds(150)
+    sets = u2.set_indices(len(ds), 20)
+    Q = P.replace(iterations=400, long_iterations=800, record_every=100, n_seeds=3, history_step=0.05)
+    fit_long = u2.train(u2.time_features(ds)[sets], ds.q[sets, 1], Q, iterations=Q.long_iterations,
+                        checkpoints=u2.paper_checkpoints(Q))
+    hfit = u2.train(u2.history_features(ds, Q.history_lags, Q.history_step)[sets], ds.q[sets, 1], Q)
+    physics = {"exact": {"train_pct": 0.0, "unseen_pct": 0.0}, "mis": {"train_pct": 20.0, "unseen_pct": 25.0}}
+    m = u2.collect_metrics(Q, ds, ds_test, sets, fit_long, hfit, physics)
+    _check_number_tree(m, "metrics")
+    assert m["learning"]["x"] == [0.0, 1.0, 2.0] and len(m["learning"]["sets_pct_seeds"][1]) == 3
+    assert m["paper_net"]["train"]["sets_pct_seeds"] == m["learning"]["sets_pct_seeds"][1]
+    assert "sweeps" not in m["paper_net"]
+    rows = [v.row() for v in u2.claims(m)]
+    assert len(rows) == len(u2.CLAIMS)
+    json.dumps(rows, allow_nan=False)
+    assert {r["id"]: r["verdict"] for r in rows}["avg_abs_error_sweeps"] == "untestable"
 
 
 def test_bad_parameters_rejected(P):

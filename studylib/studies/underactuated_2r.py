@@ -13,7 +13,8 @@ generalised delta rule (eqs. 5-14, learning rate 0.9, per-pattern updates) on 75
 Everything the notebook computes lives here, so it is tested: the runs, the 75 sets, the
 scaling, the delta rule itself (vectorised across seeds: one pattern per seed per iteration),
 the beyond-the-paper checks (an unseen excitation, a network on recent history instead of time,
-eqs. 2-3 simulated as a physics predictor) and the scorecard's claims.
+eqs. 2-3 simulated as a physics predictor), the metrics the notebook records (``collect_metrics``)
+and the scorecard: its claims are declared once (``CLAIMS``) and scored by ``studylib.claims``.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
+from .. import claims as claims_engine
 from ..cache import Cache
 from ..dataset import Dataset
 from ..params import ParameterError, StudyParams, bounded
@@ -72,17 +74,6 @@ PROFILES = {
                progress=False),
     "paper": dict(n_seeds=20, long_iterations=7_500_000),
 }
-
-STUDY = Study(
-    name=NAME,
-    title="ANN prediction of the passive joint of an under-actuated 2R arm with friction",
-    citation="Al-Assadi et al., Development of a real-time-position prediction algorithm for "
-             "under-actuated robot manipulator by using of artificial neural network; "
-             "shared/seeds/03_underactuated_passive_joint_ann.txt",
-    params=Params,
-    profiles=PROFILES,
-)
-
 
 # -- data -----------------------------------------------------------------------------------------
 def command(P: Params, plant: Arm2RPlant, test: bool = False) -> np.ndarray:
@@ -322,33 +313,71 @@ def physics_metrics(runs: dict, plant: Arm2RPlant, P: Params) -> tuple[dict, dic
 
 
 def evaluate(fit: Fit, X_sets, y_sets, X_all, y_all, span_all: float) -> dict:
-    """Errors (mean and std over seeds) on the sets and on every logged sample of a run."""
+    """Errors (mean, std and per seed) on the sets and on every logged sample of a run."""
     e_sets = abs_error_pct(y_sets, fit.predict(X_sets), fit.span)
     e_all = abs_error_pct(y_all, fit.predict(X_all), span_all)
     return {"sets_pct": float(e_sets.mean()), "sets_pct_std": float(e_sets.std()),
             "all_pct": float(e_all.mean()), "all_pct_std": float(e_all.std()),
-            "sets_pct_seeds": e_sets.tolist()}
+            "sets_pct_seeds": e_sets.tolist(), "all_pct_seeds": e_all.tolist()}
 
 
-def converged(curve_iter, curve_pct, tail: float = 0.2, tol: float = 0.1) -> dict:
-    """The learning curve's verdict: the mean error fell at least 2× from the start, and the last
-    ``tail`` of the iterations lowered it by less than ``tol`` (relative)."""
-    mean = np.asarray(curve_pct).mean(axis=1)
-    it = np.asarray(curve_iter)
-    k = int(np.searchsorted(it, (1 - tail) * it[-1]))
-    start, mid, end = float(mean[0]), float(mean[k]), float(mean[-1])
-    tail_gain = (mid - end) / mid if mid > 0 else 0.0
-    return {"start_pct": start, "at_tail_pct": mid, "end_pct": end, "tail_gain": tail_gain,
-            "converged": bool(end <= start / 2 and tail_gain < tol)}
+def sweep_iterations(P: Params) -> int:
+    """The other reading of the paper's "100,000 iterations": that many sweeps of the sets."""
+    return P.iterations * P.n_sets
 
 
-def as_metrics(obj):
-    """The metrics dict with every verdict (bool) as 0/1, as results.json takes numbers only."""
-    if isinstance(obj, dict):
-        return {k: as_metrics(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [as_metrics(v) for v in obj]
-    return int(obj) if isinstance(obj, (bool, np.bool_)) else obj
+def paper_checkpoints(P: Params) -> list[int]:
+    """Iteration counts at which the paper's network keeps a copy of its weights: the paper's count
+    read as presentations and, when the long run gets that far, read as sweeps of the sets."""
+    return [P.iterations] + ([sweep_iterations(P)] if sweep_iterations(P) <= P.long_iterations else [])
+
+
+def _net_errors(fit: Fit, X, y, sets, X_test, y_test, span: float, span_test: float) -> dict:
+    return {"train": evaluate(fit, X[sets], y[sets], X, y, span),
+            "unseen": evaluate(fit, X[sets], y[sets], X_test, y_test, span_test)}
+
+
+def paper_net_metrics(P: Params, fit_long: Fit, ds: Dataset, ds_test: Dataset, sets) -> dict:
+    """The time-input network's errors: after the paper's count (``train``, ``unseen``), at the end
+    of the long run (``long``, ``long_unseen``) and, when trained that far, after the paper's count
+    read as sweeps of the sets (``sweeps``), each on the sets and on every sample of each run."""
+    X, y, X_test, y_test = time_features(ds), ds.q[:, 1], time_features(ds_test), ds_test.q[:, 1]
+    spans = (passive_span(ds), passive_span(ds_test))
+    out = _net_errors(fit_long.at(P.iterations), X, y, sets, X_test, y_test, *spans)
+    long = _net_errors(fit_long, X, y, sets, X_test, y_test, *spans)
+    out["long"], out["long_unseen"] = long["train"], long["unseen"]
+    if sweep_iterations(P) in fit_long.checkpoints:
+        out["sweeps"] = evaluate(fit_long.at(sweep_iterations(P)), X[sets], y[sets], X, y, spans[0])
+    return out
+
+
+def history_net_metrics(P: Params, hfit: Fit, ds: Dataset, ds_test: Dataset, sets) -> dict:
+    """The history network's errors on the training run and on the unseen one."""
+    H, H_test = (history_features(d, P.history_lags, P.history_step) for d in (ds, ds_test))
+    return _net_errors(hfit, H, ds.q[:, 1], sets, H_test, ds_test.q[:, 1], passive_span(ds),
+                       passive_span(ds_test))
+
+
+def learning_points(P: Params, fit_long: Fit, paper_net: dict) -> dict:
+    """Fig. 7's curve at the points the convergence claim reads, per seed: before training, after
+    the paper's count and at the end of the long run; x in multiples of the paper's count."""
+    end = int(fit_long.curve_iter[-1])
+    return {"x": [0.0, 1.0, end / P.iterations], "iterations": [0, P.iterations, end],
+            "sets_pct_seeds": [np.asarray(fit_long.curve_pct[0]).tolist(),
+                               paper_net["train"]["sets_pct_seeds"], paper_net["long"]["sets_pct_seeds"]]}
+
+
+def collect_metrics(P: Params, ds: Dataset, ds_test: Dataset, sets, fit_long: Fit, hfit: Fit,
+                    physics: dict, paper_net: dict | None = None, history_net: dict | None = None) -> dict:
+    """Every number the scorecard and Table S1 read, as results.json stores it."""
+    paper_net = paper_net or paper_net_metrics(P, fit_long, ds, ds_test, sets)
+    history_net = history_net or history_net_metrics(P, hfit, ds, ds_test, sets)
+    return {"passive_stuck_fraction": {"train": stick_fraction(ds), "unseen": stick_fraction(ds_test)},
+            "paper_net": paper_net, "history_net": history_net, "physics": physics,
+            "learning": learning_points(P, fit_long, paper_net),
+            "n_seeds": P.n_seeds, "iterations": P.iterations, "long_iterations": int(fit_long.curve_iter[-1]),
+            "sweep_iterations": sweep_iterations(P), "model_error": P.model_error,
+            "history_lags": P.history_lags, "n_sets": len(sets)}
 
 
 def stick_fraction(ds: Dataset, tol: float = 1e-6) -> float:
@@ -357,87 +386,126 @@ def stick_fraction(ds: Dataset, tol: float = 1e-6) -> float:
 
 
 # -- the scorecard --------------------------------------------------------------------------------
-WITHIN_FACTOR = 2.0       # "near the paper's 4.9 %": at most twice it
-CONVERGE_TOL = 0.1        # last fifth of the iterations gains < 10 % (relative)
-NOT_IN_PAPER = "— (beyond the paper)"
+# Every test below is fixed here, before any run; the verdict levels are defined in studylib/claims.py.
+# §5: "The average absolute error was 4.9 per cent after 100 000 iterations". The paper reports one
+# network and no spread, and leaves the run length, the signal's size and the initial weights open:
+# "near 4.9 %" is read as at most twice it (declared with the study, unchanged since).
+WITHIN_FACTOR = 2.0
+ERROR_LIMIT = WITHIN_FACTOR * PAPER_ERROR_PCT
+# §4 trains "until for each input vector the output vector ... is the same as (or sufficiently close
+# to) the desired output vector", and §5 stops and reports at 100,000 iterations (Fig. 7): so by then
+# training on should buy little. The paper gives no number; "little" is under 10 % (relative), the
+# tolerance the study declared for it from the start. The curve is read at 0, at the paper's count
+# and at the end of the long run (x in multiples of the paper's count: the knee is x = 1).
+LEVEL_TOL = 0.10
+
+CLAIMS = (
+    claims_engine.Threshold(
+        "avg_abs_error",
+        "§5: after the paper's 100,000 iterations (read as single pattern presentations) the 3-25-1 "
+        f"network's average absolute error on its 75 training sets is near the paper's 4.9 % (at most "
+        f"{ERROR_LIMIT:.1f} %, twice it; in % of the passive range)",
+        paper_value=PAPER_ERROR_PCT, op="<=", threshold=ERROR_LIMIT),
+    claims_engine.Threshold(
+        "avg_abs_error_sweeps",
+        "§5 with the other reading of 'iteration': after 100,000 sweeps of the 75 sets (7,500,000 "
+        f"presentations) the average absolute error on the sets is at most {ERROR_LIMIT:.1f} % (twice the "
+        "paper's 4.9 %)",
+        paper_value=PAPER_ERROR_PCT, op="<=", threshold=ERROR_LIMIT),
+    claims_engine.Trend(
+        "converges",
+        "Fig. 7 with §4's stopping rule: the error curve has levelled off by the 100,000 iterations at "
+        f"which the paper stops: it falls by more than {LEVEL_TOL:.0%} up to them, and training on changes "
+        f"it by less than {LEVEL_TOL:.0%} (x: iterations in multiples of the paper's count)",
+        paper_value=100000, shape="levels_off", knee=1.0, direction="decreasing", tol=LEVEL_TOL, relative=True),
+    claims_engine.Threshold(
+        "generalises_unseen",
+        "Beyond the paper (which tests only on its training trajectory): model-free, the same network "
+        f"predicts the passive angle of an unseen square-wave excitation too (error at most {ERROR_LIMIT:.1f} % "
+        "of that run's passive range, on every logged sample)",
+        beyond=True, op="<=", threshold=ERROR_LIMIT),
+    claims_engine.Threshold(
+        "history_generalises",
+        "Beyond the paper: a network that sees recent history of q1 and τ instead of time predicts the "
+        f"unseen excitation's passive angle with an error of at most {ERROR_LIMIT:.1f} %",
+        beyond=True, op="<=", threshold=ERROR_LIMIT),
+    claims_engine.Order(
+        "history_beats_time_input",
+        "Beyond the paper: on the unseen excitation the history network's error is below the time-input "
+        "network's (same seeds, every logged sample)",
+        beyond=True, names=("history network", "time-input network")),
+    claims_engine.Order(
+        "friction_uncertainty_hurts_models",
+        "Beyond the paper, section 1's argument: on the training run, eqs. 2-3 with their friction "
+        "coefficients off by model_error (20 % by default) predict the passive angle worse than the "
+        "network trained on that run (both on every logged sample of it)",
+        beyond=True, names=("network", "eqs. 2-3, friction off")),
+)
+_C = {c.id: c for c in CLAIMS}
+
+STUDY = Study(
+    name=NAME,
+    title="ANN prediction of the passive joint of an under-actuated 2R arm with friction",
+    citation="Al-Assadi et al., Development of a real-time-position prediction algorithm for "
+             "under-actuated robot manipulator by using of artificial neural network; "
+             "shared/seeds/03_underactuated_passive_joint_ann.txt",
+    params=Params,
+    profiles=PROFILES,
+    claims=CLAIMS,
+)
 
 
-def claims(m: dict) -> list[dict]:
-    """The scorecard from the metrics dict the notebook fills (see the notebook, §7)."""
-    paper, hist, phys = m["paper_net"], m["history_net"], m["physics"]
-    conv = m["convergence"]
-    limit = WITHIN_FACTOR * PAPER_ERROR_PCT
+def claims(m: dict) -> list[claims_engine.Verdict]:
+    """The scorecard (engine verdicts) from the metrics of :func:`collect_metrics`."""
+    paper, hist, phys, learn = m["paper_net"], m["history_net"], m["physics"], m["learning"]
+    n = m["n_seeds"]
     out = []
 
-    ours = paper["train"]["sets_pct"]
-    holds = ours <= limit
-    out.append(dict(
-        id="avg_abs_error",
-        claim=f"The 3-25-1 network predicts the passive angle on its 75 training sets with an average "
-              f"absolute error near the paper's 4.9 % (at most {limit:.1f} %, in % of the passive range)",
-        paper_value=PAPER_ERROR_PCT, ours=round(ours, 3), holds=holds,
-        note=(f"Mean over {m['n_seeds']} seeds (std {paper['train']['sets_pct_std']:.2g}); on every logged "
-              f"sample of the same run, between the sets, {paper['train']['all_pct']:.2f} %. Trained on to "
-              f"{m['long_iterations']:,} iterations (reading an iteration as a sweep of the {m['n_sets']} sets "
-              f"would mean {m['iterations'] * m['n_sets']:,}): {paper['long']['sets_pct']:.2f} %."
-              + ("" if holds else " Plain per-pattern descent at η = 0.9 creeps: our passive angle over five "
-                 "swings is a steep, step-like function of (q1, τ, t) that 25 sigmoids trained this way "
-                 "approach only slowly. The paper's run length, signal and initial weights are not given, "
-                 "and any of them could explain its lower figure."))))
+    tr = paper["train"]
+    out.append(_C["avg_abs_error"].evaluate(
+        tr["sets_pct_seeds"],
+        note=(f"Mean over {n} seeds of the error on the {m['n_sets']} sets; on every logged sample of the "
+              f"same run, between the sets, {tr['all_pct']:.2f} %. Plain per-pattern descent at η = 0.9 "
+              "creeps (Fig. S1); the paper's run length, signal and initial weights are not given.")))
 
-    holds = conv["converged"]
-    out.append(dict(
-        id="converges",
-        claim="The error curve (Fig. 7) has converged within 100,000 iterations: it fell at least 2× "
-              f"and the last fifth of the iterations lowered it by less than {CONVERGE_TOL:.0%}",
-        paper_value=100000, ours=round(conv["tail_gain"], 4), holds=holds,
-        note=(f"Ours: relative gain over the last fifth; the mean error went {conv['start_pct']:.1f} % → "
-              f"{conv['at_tail_pct']:.2f} % → {conv['end_pct']:.2f} % over {m['iterations']:,} iterations"
-              f" and {paper['long']['sets_pct']:.2f} % after {m['long_iterations']:,}"
-              + (": flat by this test, yet not at its floor."
-                 if holds and paper["long"]["sets_pct"] < 0.9 * conv["end_pct"] else "."))))
+    sw = paper.get("sweeps")
+    out.append(_C["avg_abs_error_sweeps"].evaluate(
+        None if sw is None else sw["sets_pct_seeds"],
+        note=(f"This profile trains to {m['long_iterations']:,} presentations, short of the "
+              f"{m['sweep_iterations']:,} this reading needs." if sw is None else
+              f"Mean over {n} seeds after {m['sweep_iterations']:,} presentations; on every logged sample "
+              f"{sw['all_pct']:.2f} %.")))
 
-    ours = paper["unseen"]["all_pct"]
-    holds = ours <= limit
-    out.append(dict(
-        id="generalises_unseen",
-        claim="Model-free, the same network predicts the passive angle of an unseen square-wave "
-              f"excitation too (error at most {limit:.1f} % of that run's passive range)",
-        paper_value=PAPER_ERROR_PCT, ours=round(ours, 3), holds=holds,
-        note=("The paper tests only on its training trajectory." + ("" if holds else
-              " Time is one of its inputs, so the network learns this one trajectory q2(t) rather than "
-              "the arm: on another excitation it replays the training run. The passive angle depends on "
-              "the whole history of the motion (stick-slip), which (q1, τ, t) at one instant cannot "
-              "tell apart."))))
+    pts = {float(x): v for x, v in zip(learn["x"], learn["sets_pct_seeds"])}
+    path = " → ".join(f"{np.mean(v):.2f} % at {it:,}" for it, v in zip(learn["iterations"], learn["sets_pct_seeds"]))
+    out.append(_C["converges"].evaluate(
+        pts, note=f"Mean error on the sets {path} iterations ({n} seeds; relative changes paired by seed)."))
 
-    ours = [round(hist["unseen"]["all_pct"], 3), round(paper["unseen"]["all_pct"], 3)]
-    holds = hist["unseen"]["all_pct"] < paper["unseen"]["all_pct"] and hist["unseen"]["all_pct"] <= limit
-    out.append(dict(
-        id="history_generalises",
-        claim="Beyond the paper: a network that sees recent history of q1 and τ instead of time "
-              f"generalises to the unseen excitation (error at most {limit:.1f} % and below the "
-              "time-input network's)",
-        paper_value=NOT_IN_PAPER, ours=ours, holds=holds,
-        note=(f"Values: [history net, time-input net] % on the unseen run; on its training sets the "
-              f"history net reaches {hist['train']['sets_pct']:.2f} %."
-              + ("" if holds else " A finite window cannot recover an angle that integrates every earlier "
-                 "slip (in a stick phase q2 is wherever the last slide left it)"
-                 + ("; still, it beats the time-input network off its training run."
-                    if hist["unseen"]["all_pct"] < paper["unseen"]["all_pct"] else ".")))))
+    un = paper["unseen"]
+    out.append(_C["generalises_unseen"].evaluate(
+        un["all_pct_seeds"],
+        note=(f"After {m['long_iterations']:,} iterations: {paper['long_unseen']['all_pct']:.2f} %. Time is one "
+              "of its inputs, so the network learns this one trajectory q2(t) rather than the arm; the "
+              "passive angle depends on the whole past of the motion (stick-slip), which (q1, τ, t) at one "
+              "instant cannot tell apart.")))
 
-    ours = [round(phys["mis"]["unseen_pct"], 3), round(paper["train"]["sets_pct"], 3)]
-    holds = phys["mis"]["unseen_pct"] > paper["train"]["sets_pct"]
-    out.append(dict(
-        id="friction_uncertainty_hurts_models",
-        claim=f"Section 1's argument: with its friction coefficients off by {abs(m['model_error']):.0%}, the "
-              "model of eqs. 2-3 predicts the passive angle worse than the network fits its own trajectory",
-        paper_value=NOT_IN_PAPER, ours=ours, holds=holds,
-        note=(f"Values: [eqs. 2-3 with F, b off by {m['model_error']:+.0%} on the unseen run, network on "
-              f"its sets] %. With exact parameters eqs. 2-3 give {phys['exact']['unseen_pct']:.2g} % on the "
-              f"unseen run (the plant is that model), and {phys['mis']['train_pct']:.2f} % mis-identified on "
-              "the training run."
-              + (" A right model generalises; the model-free fit of q2(t) does not."
-                 if phys["exact"]["unseen_pct"] <= limit < paper["unseen"]["all_pct"] else ""))))
+    hu = hist["unseen"]
+    out.append(_C["history_generalises"].evaluate(
+        hu["all_pct_seeds"],
+        note=(f"On its training sets the history net reaches {hist['train']['sets_pct']:.2f} %. A finite window "
+              "cannot recover an angle that integrates every earlier slip (in a stick phase q2 is wherever the "
+              "last slide left it).")))
+
+    out.append(_C["history_beats_time_input"].evaluate(
+        {"history network": hu["all_pct_seeds"], "time-input network": un["all_pct_seeds"]},
+        note=f"Errors in % of the unseen run's passive range, {n} seeds each, paired by seed."))
+
+    out.append(_C["friction_uncertainty_hurts_models"].evaluate(
+        {"network": tr["all_pct_seeds"], "eqs. 2-3, friction off": phys["mis"]["train_pct"]},
+        note=(f"Friction off by {m['model_error']:+.0%}; errors in % of the training run's passive range, "
+              f"network over {n} seeds. On the unseen run the mis-identified model gives "
+              f"{phys['mis']['unseen_pct']:.2f} % against the network's {un['all_pct']:.2f} %; with exact "
+              f"parameters eqs. 2-3 give {phys['exact']['unseen_pct']:.2g} % there (the plant is that model).")))
     return out
 
 
