@@ -126,65 +126,147 @@ def test_paths_are_non_periodic_scaled_and_seeded(P):
 
 
 # -- the scorecard --------------------------------------------------------------------------------
-def _study_res(mae, std=0.01, train=None, test=None):
-    return {"best_mae": mae, "std": std, "mean": mae, "train_mae": mae if train is None else train,
-            "test_mae": mae if test is None else test}
+def _res(val, train=None, test=None, evals=None):
+    """A side-study result as run_lnn_job / run_fnn_job return it, from per-seed validation MAEs."""
+    val = list(val)
+    b = int(np.argmin(val))
+    return {"mae_seeds": val, "best": b, "best_mae": val[b], "std": float(np.std(val)), "mean": float(np.mean(val)),
+            "train_mae_seeds": list(val if train is None else train), "test_mae_seeds": list(val if test is None else test),
+            "eval_mae_seeds": list(val if evals is None else evals), "train_mae": val[b], "test_mae": val[b]}
+
+
+def _three(x, spread=0.01):
+    """Three seeds around x, spread a relative ±spread (a tight interval)."""
+    return [x, x * (1 + spread), x * (1 - spread)]
 
 
 def _inputs():
+    """Numbers shaped like the paper's findings: every claim holds on them."""
     wbm = {"rank": 12, "singular_values": [1.0] * 12 + [1e-9] * 5, "residual_rms": [1.0] * 11 + [0.1] * 6,
-           "misfit_ratio": 0.09, "misfit_peak_ratio": 0.1}
-    lnn = {"activation": {"softplus": _study_res(0.3), "sigmoid": _study_res(0.4), "relu": _study_res(0.1, 0.05),
-                          "tanh": _study_res(0.11, 0.01)},
-           "size": {"4x32": _study_res(0.2), "8x32": _study_res(0.1)}, "main_layers": 8, "main_neurons": 32,
-           "samples": {5000: _study_res(0.3), 20000: _study_res(0.1), 50000: _study_res(0.105)},
-           "samples_train": {5000: 3500, 20000: 14000, 50000: 35000}}
-    fnn = {"size": {"2x8": _study_res(0.05, train=0.05, test=0.06), "4x64": _study_res(0.03, train=0.02, test=0.09)},
-           "activation": {"relu": _study_res(0.05, 0.02), "tanh": _study_res(0.052, 0.005)},
-           "samples": {5000: _study_res(0.08, test=0.1), 200000: _study_res(0.04, test=0.05)},
+           "misfit_ratio": 0.07, "misfit_peak_ratio_xy": [0.08, 0.09]}
+    lnn = {"activation": {"softplus": _res(_three(0.3)), "sigmoid": _res(_three(0.2)), "relu": _res(_three(0.15)),
+                          "tanh": _res(_three(0.10))},
+           "size": {"4x32": _res(_three(0.2)), "8x16": _res(_three(0.15)), "8x32": _res(_three(0.1))},
+           "main_layers": 8, "main_neurons": 32,
+           "samples": {5000: _res(_three(0.2)), 20000: _res(_three(0.1)), 50000: _res(_three(0.102))},
+           "samples_train": {5000: 3495, 20000: 14036, 50000: 34980},
+           "samples_nominal": {5000: 3500, 20000: 14000, 50000: 35000}, "n_eval": 6000}
+    fnn = {"size": {"2x8": _res(_three(0.05), train=_three(0.05), test=_three(0.06)),
+                    "4x64": _res(_three(0.03), train=_three(0.02), test=_three(0.09))},
+           "activation": {"relu": _res(_three(0.05)), "tanh": _res(_three(0.03)), "softplus": _res(_three(0.06)),
+                          "sigmoid": _res(_three(0.04))},
+           "samples": {5000: _res(_three(0.08), test=_three(0.1)), 200000: _res(_three(0.04), test=_three(0.05))},
            "main_layers": 2, "main_neurons": 8}
-    t1 = {"LNN": {"val_mae": 0.1}, "LNN+FNN": {"val_mae": 0.05}, "white box": {"val_mae": 0.08}, "peak_force": 10.0}
-    test = {"ratio": 0.6, "nn_mae": 0.05, "wb_mae": 0.08}
+    t1 = {"LNN": {"val_mae": 0.1}, "LNN+FNN": {"val_mae": 0.05}, "white box": {"val_mae": 0.08},
+          "LNN+FNN per seed": {"val_mae": _three(0.05), "val_mae_x": _three(0.05), "val_mae_y": _three(0.05),
+                               "train_mae": _three(0.05)},
+          "peak_force": 5.0, "peak_force_xy": [5.0, 4.0]}
+    test = {"ratio": 0.6, "nn_mae": 0.05, "wb_mae": 0.08, "nn_mae_seeds": _three(0.05)}
     cl = {"pd": {"rms_error": 1.0}, "pd_wb": {"rms_error": 0.05, "reduction": 0.95, "fb_over_ff": 0.1},
-          "pd_nn": {"rms_error": 0.06, "reduction": 0.94, "fb_over_ff": 0.1}}
-    ex = {"lnn": {"growth": 1.5, "inner_mae": 0.1, "outer_mae": 0.15},
-          "fnn": {"growth": 5.0, "inner_mae": 0.1, "outer_mae": 0.5}, "radius_m": 0.015}
+          "pd_nn": {"rms_error": 0.06, "reduction": 0.94, "fb_over_ff": 0.1},
+          "pd_nn_seeds": {"reduction": _three(0.94, 0.002), "fb_over_ff": _three(0.1), "rms_error": _three(0.06)}}
+    ex = {"lnn": {"growth_seeds": _three(1.5), "inner_mae_seeds": _three(0.1), "outer_mae_seeds": _three(0.15)},
+          "fnn": {"growth_seeds": _three(5.0), "inner_mae_seeds": _three(0.1), "outer_mae_seeds": _three(0.5)},
+          "radius_m": 0.015}
     return wbm, lnn, fnn, t1, test, cl, ex
 
 
-def _holds(*args):
-    return {c["id"]: c["holds"] for c in lf.claims(*args)}
+def _verdicts(*args):
+    return {v.id: v.verdict for v in lf.claims(*args)}
 
 
-def test_claims_hold_on_paper_like_numbers_and_flip():
-    args = _inputs()
-    h = _holds(*args)
-    assert all(h.values()), h
-    assert len(h) == 14
+def test_every_declared_claim_is_scored_once_and_the_rows_are_strict_json():
+    import json
+
+    vs = lf.claims(*_inputs())
+    assert [v.id for v in vs] == [c.id for c in lf.STUDY.claims] and len(vs) == 14
+    lf.claims_engine.check_declared(lf.STUDY.claims, vs)
+    json.dumps([v.row() for v in vs], allow_nan=False)
+    beyond = [c.id for c in lf.CLAIMS if c.beyond]
+    assert beyond == ["lnn_extrapolates_better"] and lf._C["lnn_extrapolates_better"].paper_value is None
+
+
+def test_claims_hold_on_paper_like_numbers_and_each_flip_fails():
+    v = _verdicts(*_inputs())
+    assert set(v.values()) == {"holds"}, v
+
+    def lnn_grid(key, name, x):
+        return lambda a: a[1][key].update({name: _res(_three(x))})
+
     flips = [
         ("wb_identifiable", lambda a: a[0].update(rank=13)),
-        ("wb_misfit_10pct", lambda a: a[0].update(misfit_ratio=0.01)),
-        ("lnn_tanh_preferred", lambda a: a[1]["activation"]["tanh"].update(std=0.1)),
-        ("lnn_tanh_preferred", lambda a: a[1]["activation"]["tanh"].update(best_mae=0.2)),
-        ("lnn_size_8x32", lambda a: a[1]["size"]["8x32"].update(best_mae=0.3)),
-        ("lnn_flat_above_14k", lambda a: a[1]["samples"][50000].update(best_mae=0.05)),
-        ("lnn_flat_above_14k", lambda a: a[1]["samples"][5000].update(best_mae=0.11)),
-        ("fnn_large_overfits", lambda a: a[2]["size"]["4x64"].update(test_mae=0.05)),
-        ("fnn_tanh_preferred", lambda a: a[2]["activation"]["relu"].update(std=0.001)),
-        ("fnn_more_samples_help", lambda a: a[2]["samples"][200000].update(test_mae=0.095)),
+        ("wb_misfit_10pct", lambda a: a[0].update(misfit_peak_ratio_xy=[0.08, 0.2])),
+        ("lnn_tanh_preferred", lnn_grid("activation", "relu", 0.05)),
+        ("lnn_size_8x32", lnn_grid("size", "4x32", 0.05)),
+        ("lnn_flat_above_14k", lambda a: a[1]["samples"].update({50000: _res(_three(0.05))})),
+        ("fnn_large_overfits", lambda a: a[2]["size"]["4x64"].update(test_mae_seeds=_three(0.04))),
+        ("fnn_tanh_preferred", lambda a: a[2]["activation"].update(relu=_res(_three(0.01)))),
+        ("fnn_more_samples_help", lambda a: a[2]["samples"][200000].update(test_mae_seeds=_three(0.12))),
         ("table1_lnn_fnn_best", lambda a: a[3]["white box"].update(val_mae=0.04)),
-        ("table1_below_2pct", lambda a: a[3].update(peak_force=2.0)),
-        ("test_nn_below_wb", lambda a: a[4].update(ratio=1.1)),
-        ("ff_cuts_error_90pct", lambda a: a[5]["pd_nn"].update(reduction=0.85)),
-        ("fb_much_smaller", lambda a: a[5]["pd_nn"].update(fb_over_ff=0.5)),
-        ("lnn_extrapolates_better", lambda a: a[6]["lnn"].update(growth=6.0)),
+        ("table1_below_2pct", lambda a: a[3].update(peak_force_xy=[5.0, 2.0])),
+        ("test_nn_below_wb", lambda a: a[4].update(nn_mae_seeds=_three(0.09))),
+        ("ff_cuts_error_90pct", lambda a: a[5]["pd_nn_seeds"].update(reduction=_three(0.85, 0.002))),
+        ("fb_much_smaller", lambda a: a[5]["pd_nn_seeds"].update(fb_over_ff=_three(0.5))),
+        ("lnn_extrapolates_better", lambda a: a[6]["lnn"].update(growth_seeds=_three(6.0))),
     ]
+    assert {c for c, _ in flips} == {c.id for c in lf.CLAIMS}
     for cid, change in flips:
         a = _inputs()
         change(a)
-        h = _holds(*a)
-        assert not h[cid], cid
-        assert sum(not v for v in h.values()) == 1, (cid, h)
+        v = _verdicts(*a)
+        assert v[cid] == "fails", (cid, v[cid])
+        assert [k for k, x in v.items() if x != "holds"] == [cid], (cid, v)
+
+
+def test_defect_classes_do_not_come_out_holds():
+    def run(change):
+        a = _inputs()
+        change(a)
+        return _verdicts(*a)
+
+    # a choice among a grid flat within the seed spread: untestable, whatever the best-of-seeds says
+    flat = {"relu": _res([0.104, 0.096, 0.101]), "tanh": _res([0.100, 0.099, 0.102])}
+    assert flat["relu"]["best_mae"] < flat["tanh"]["best_mae"] and flat["tanh"]["std"] < flat["relu"]["std"]
+    assert run(lambda a: a[1].update(activation=flat))["lnn_tanh_preferred"] == "untestable"
+    assert run(lambda a: a[1].update(size={"4x32": _res([0.101, 0.099, 0.1]), "8x32": _res([0.1, 0.1005, 0.0995])}))[
+        "lnn_size_8x32"] == "untestable"
+    # "levels off" on a curve that never fell first
+    never = {n: _res(_three(0.1)) for n in (5000, 20000, 50000)}
+    assert run(lambda a: a[1].update(samples=never))["lnn_flat_above_14k"] == "fails"
+    # a per-channel statement: the mean of the channels (0.085) would pass, one channel does not
+    assert run(lambda a: a[0].update(misfit_peak_ratio_xy=[0.05, 0.12]))["wb_misfit_10pct"] == "fails"
+    assert run(lambda a: a[3].update(peak_force_xy=[10.0, 2.0]))["table1_below_2pct"] == "fails"
+    # overfitting by the point estimate only: the large net's test MAE is higher on the mean, not across seeds
+    noisy = lambda a: a[2]["size"]["4x64"].update(test_mae_seeds=[0.05, 0.07, 0.075])  # noqa: E731
+    assert run(noisy)["fnn_large_overfits"] == "partial"
+    # the large net better on the test set too is a negative "overfit": it fails, no slack lets it pass
+    assert run(lambda a: a[2]["size"]["4x64"].update(test_mae_seeds=_three(0.059)))["fnn_large_overfits"] == "fails"
+    # growth below the FNN's on the mean, but not across the seeds
+    assert run(lambda a: a[6]["lnn"].update(growth_seeds=[1.0, 6.0, 5.0]))["lnn_extrapolates_better"] == "partial"
+    # the FNN helped by samples in direction only (falls 5 %, not the 15 % declared)
+    assert run(lambda a: a[2]["samples"][200000].update(test_mae_seeds=_three(0.095)))["fnn_more_samples_help"] == \
+        "partial"
+
+
+def test_grids_a_profile_cannot_decide_are_untestable():
+    """ci: a size grid without 8 × 32, a sample sweep all below 14,000, an FNN grid with nothing
+    larger than the chosen net, one seed per candidate."""
+    a = _inputs()
+    a[1]["size"] = {"1x8": _res(_three(0.2)), "2x8": _res(_three(0.1))}
+    a[1]["samples"] = {300: _res(_three(0.3)), 1200: _res(_three(0.2))}
+    a[1]["samples_nominal"], a[1]["samples_train"] = {300: 210, 1200: 840}, {300: 209, 1200: 838}
+    a[2]["size"] = {"2x8": a[2]["size"]["2x8"]}
+    a[2]["activation"] = {k: _res([v["mae_seeds"][0]]) for k, v in a[2]["activation"].items()}
+    v = _verdicts(*a)
+    for cid in ("lnn_size_8x32", "lnn_flat_above_14k", "fnn_large_overfits", "fnn_tanh_preferred"):
+        assert v[cid] == "untestable", (cid, v[cid])
+
+
+def test_the_claims_module_computes_no_verdict_by_hand():
+    import inspect
+    import re
+
+    assert not re.findall(r"\bholds\s*=(?!=)", inspect.getsource(lf))
 
 
 # -- the pipeline on a stand-in plant --------------------------------------------------------------
@@ -308,6 +390,11 @@ def test_closed_loop_and_offline_test_on_the_stand_in(fake, P):
         assert cl[k]["reduction"] > 0.99 and cl[k]["fb_over_ff"] < 0.01
     half = lf.Combined(_Zero(), _Zero())
     assert lf.closed_loop(P, plant, wb, half)["pd_nn"]["reduction"] == pytest.approx(0, abs=1e-9)
+    # one run per net (per FNN seed): each keeps its own numbers, "pd_nn" is the one named best
+    both = lf.closed_loop(P, plant, wb, [half, exact], best=1)
+    assert both["pd_nn_seeds"]["reduction"][0] == pytest.approx(0, abs=1e-9)
+    assert both["pd_nn_seeds"]["reduction"][1] > 0.99 and both["pd_nn"]["reduction"] > 0.99
+    assert "trace" in both["pd_nn"] and both["pd_nn"]["fb_over_ff"] == both["pd_nn_seeds"]["fb_over_ff"][1]
     test = lf.offline_test(data, exact, wb, plant)
     assert len(test["sets"]) == 10 and test["nn_mae"] < 1e-2 * np.abs(data.test_all.tau).mean()
     assert test["wb_mae"] < 1e-2 * np.abs(data.test_all.tau).mean()
@@ -315,6 +402,28 @@ def test_closed_loop_and_offline_test_on_the_stand_in(fake, P):
                              wb, plant)
     assert biased["nn_mae"] == pytest.approx(test["nn_mae"], abs=1e-9), "a constant offset is corrected"
     assert biased["sets"][0]["nn_plain"] > 0.25
+    per = lf.offline_test(data, [half, exact], wb, plant, best=1)
+    assert per["nn_mae"] == pytest.approx(test["nn_mae"]) and per["nn_mae_seeds"][1] == pytest.approx(test["nn_mae"])
+    assert per["nn_mae_seeds"][0] > 10 * per["nn_mae_seeds"][1]
+
+
+def test_table1_scores_every_fnn_seed_on_the_lnn_samples(fake, P):
+    P = P.replace(data_dir=str(fake / "data"))
+    plant = _FakePlant()
+    data = lf.load_data(P)
+    wb, _ = lf.white_box(data, P, plant)
+    sub = lf.split_subset(len(data.all), 600, data.labels)
+    lnn = {"main": {"model": _Exact(), "subset": sub}}
+    off = type("C", (), {"predict": lambda s, X: np.full((len(X), 2), [0.2, 0.1])})()
+    t1 = lf.table1(data, lnn, [lf.Combined(_Exact(), off), lf.Combined(_Exact(), _Zero())], wb, plant, best=1)
+    seeds = t1["LNN+FNN per seed"]
+    d = data.all
+    F = _Exact().predict(lf.features(d, sub.val))
+    want = [lf.mae(d.tau[sub.val], F + [0.2, 0.1]), lf.mae(d.tau[sub.val], F)]
+    assert seeds["val_mae_x"] == pytest.approx([w[0] for w in want]) and seeds["val_mae_y"] == pytest.approx([w[1] for w in want])
+    assert seeds["val_mae_x"][0] > seeds["val_mae_x"][1] + 0.1
+    assert t1["LNN+FNN"]["val_mae"] == pytest.approx(want[1].mean()) == t1["LNN"]["val_mae"]
+    assert len(t1["peak_force_xy"]) == 2 and max(t1["peak_force_xy"]) == t1["peak_force"]
 
 
 def test_unmodelled_effects_lists_every_effect_with_its_size():
@@ -358,3 +467,34 @@ def test_identical_jobs_train_once_and_keep_their_labels(monkeypatch, P):
     out = lf.run_jobs([a, b, c], P, "test")
     assert len(ran) == 2 and [o["label"] for o in out] == ["main", "size/1x4", "other data"]
     assert out[0]["kept"] and out[1]["kept"] and out[0]["n"] == out[1]["n"]  # one training, model kept
+
+
+def _tiny(kind, **kw):
+    rng = np.random.default_rng(1)
+    n_in = 6 if kind is lf.LNNJob else 4
+    X, y = rng.normal(size=(60, n_in)) * 0.3, rng.normal(size=(60, 2)) * 0.1
+    base = dict(layers=1, neurons=4, activation="tanh", n_seeds=2, batch_size=16, seed=0, X=X[:40], y=y[:40],
+                X_val=X[40:], y_val=y[40:])
+    if kind is lf.LNNJob:
+        base.update(epochs=(1, 0, 0), lrs=(1e-3, 1e-4, 1e-5))
+    else:
+        base.update(epochs=(1, 0), lrs=(1e-3, 1e-4))
+    return kind(**base | kw)
+
+
+def test_lnn_job_scores_every_seed_on_the_common_set():
+    job = _tiny(lf.LNNJob)
+    same = lf.run_lnn_job(lf.LNNJob(**{**job.__dict__, "X_eval": job.X_val, "y_eval": job.y_val}))
+    assert same["eval_mae_seeds"] == pytest.approx(same["mae_seeds"], rel=1e-5), "the validation set as common set"
+    other = lf.run_lnn_job(lf.LNNJob(**{**job.__dict__, "X_eval": job.X[:20], "y_eval": job.y[:20]}))
+    assert len(other["eval_mae_seeds"]) == 2 and other["eval_mae_seeds"] != pytest.approx(other["mae_seeds"])
+    assert "eval_mae_seeds" not in lf.run_lnn_job(job)
+
+
+def test_fnn_job_keeps_every_seeds_train_and_test_error():
+    job = _tiny(lf.FNNJob, X_test=np.zeros((5, 4)), y_test=np.ones((5, 2)), keep_model=True)
+    out = lf.run_fnn_job(job)
+    assert len(out["test_mae_seeds"]) == len(out["train_mae_seeds"]) == 2
+    assert out["test_mae_seeds"][out["best"]] == pytest.approx(out["test_mae"])
+    assert out["train_mae_seeds"][out["best"]] == pytest.approx(out["train_mae"])
+    assert out["fit"].predict_all(job.X_test).shape == (2, 5, 2) and "fit" not in lf.numbers(out)

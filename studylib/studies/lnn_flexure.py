@@ -19,6 +19,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from .. import claims as claims_engine
 from .. import parallel
 from ..cache import Cache
 from ..dataset import Dataset
@@ -37,7 +38,10 @@ TEST_GROUP = 0
 FIG5_WAVELENGTHS = (7.0, 0.5)
 TRACK_WAVELENGTH = 4.0          # section 3.6, Fig. 7
 LNN_ACTIVATIONS = ("softplus", "sigmoid", "relu", "tanh")    # section 3.3, on 6 × 32
-FNN_ACTIVATIONS = ("relu", "tanh", "softplus", "leaky_relu")  # section 3.4, on 3 × 16
+# Section 3.4 names no FNN candidates, only that "a similar procedure" to section 3.3's is followed:
+# the four activations section 3.3 names (the grid held leaky ReLU in place of sigmoid until the
+# claims audit; no activation outside the paper's list is a candidate of its choice).
+FNN_ACTIVATIONS = ("softplus", "sigmoid", "relu", "tanh")    # section 3.4, on 3 × 16
 N_WHITE_BOX = 13                # 5 mass/inertia, 6 stiffness, 2 damping (section 2.2)
 N_OFFSET = 4                    # 2 × 2 offsets: (F_x, F_y) for sets 1-7 and for sets 8-9
 PIPELINE = 1                    # version of process(): part of the cache key of the processed sets
@@ -119,9 +123,9 @@ class Params(StudyParams):
 PROFILES = {
     "ci": dict(train_duration=2.0, train_trim=0.4, test_duration=1.5, test_trim=0.4, store_every=10,
                wb_samples=1000, lnn_samples=1200, lnn_layers=2, lnn_neurons=16, lnn_seeds=2,
-               lnn_epochs=(2, 1, 1), study_seeds=1, study_epochs=(1, 1, 0), size_layers=(1, 2),
-               size_neurons=(8,), sample_counts=(300, 1200), act_layers=2, act_neurons=8, fnn_samples=2000, fnn_seeds=1,
-               fnn_epochs=(2, 1), fnn_study_samples=1000, fnn_study_epochs=(1, 1), fnn_study_seeds=1,
+               lnn_epochs=(2, 1, 1), study_seeds=2, study_epochs=(1, 1, 0), size_layers=(1, 2),
+               size_neurons=(8,), sample_counts=(300, 1200), act_layers=2, act_neurons=8, fnn_samples=2000, fnn_seeds=2,
+               fnn_epochs=(2, 1), fnn_study_samples=1000, fnn_study_epochs=(1, 1), fnn_study_seeds=2,
                fnn_act_layers=2, fnn_act_neurons=8, fnn_size_layers=(2,), fnn_size_neurons=(8, 32), fnn_sample_counts=(500, 2000),
                track_duration=1.0, track_trim=0.2, progress=False),
     "paper": dict(train_duration=120.0, train_trim=20.0, test_duration=40.0, test_trim=10.0,
@@ -135,16 +139,6 @@ PROFILES = {
                   fnn_sample_counts=(10000, 20000, 50000, 100000, 200000), track_duration=40.0,
                   track_trim=5.0),
 }
-
-STUDY = Study(
-    name=NAME,
-    title="Lagrangian network + residual FNN feedforward for a 2-DOF flexure manipulator",
-    citation="Feedforward Control for a Manipulator with Flexure Joints Using a Lagrangian Neural "
-             "Network; shared/seeds/01_lnn_feedforward_flexure_manipulator.txt",
-    params=Params,
-    profiles=PROFILES,
-)
-
 
 def _stream(P: Params, *key: int) -> np.random.Generator:
     """An independent random stream for each use (paths, splits, subsets)."""
@@ -439,7 +433,11 @@ class _Job:
 
 @dataclass(kw_only=True)
 class LNNJob(_Job):
-    """One LNN training (all its seeds batched): X (N, 6) q, q̇, q̈ of the training part, y (N, 2) F."""
+    """One LNN training (all its seeds batched): X (N, 6) q, q̇, q̈ of the training part, y (N, 2) F;
+    optionally a common evaluation set (X_eval, y_eval) on which every seed is scored too."""
+
+    X_eval: np.ndarray | None = None
+    y_eval: np.ndarray | None = None
 
 
 def make_lnn(job: LNNJob):
@@ -471,6 +469,8 @@ def run_lnn_job(job: LNNJob) -> dict:
     out = seed_summary(model.val_mae_dof_)
     out["train_mae_xy"] = np.asarray(model.train_mae_dof_[model.best_index_]).tolist()
     out["train_mae"] = float(np.mean(out["train_mae_xy"]))
+    if job.X_eval is not None:
+        out["eval_mae_seeds"] = [float(mae(job.y_eval, p).mean()) for p in model.predict_all(job.X_eval)]
     out["label"] = job.label
     out["train_s"] = time.perf_counter() - t0
     if job.keep_model:
@@ -498,7 +498,8 @@ def make_fnn(job: FNNJob):
 
 def run_fnn_job(job: FNNJob) -> dict:
     """Train the job's seeds (together): per-seed validation MAE (summary as :func:`seed_summary`),
-    the best seed's train and test MAE, (keep_model) its model as a one-seed MLPRegressor."""
+    per-seed train and test MAE (``train_mae_seeds``, ``test_mae_seeds``), the best seed's train and
+    test MAE, (keep_model) its model as a one-seed MLPRegressor and the seed-batched ``fit``."""
     import time
 
     t0 = time.perf_counter()
@@ -508,13 +509,15 @@ def run_fnn_job(job: FNNJob) -> dict:
     best = fit.for_seed(job.seed + out["best"])
     out["train_mae_xy"] = mae(job.y, best.predict(job.X)).tolist()
     out["train_mae"] = float(np.mean(out["train_mae_xy"]))
+    out["train_mae_seeds"] = [float(mae(job.y, p).mean()) for p in fit.predict_all(job.X)]
     if job.X_test is not None:
         out["test_mae_xy"] = mae(job.y_test, best.predict(job.X_test)).tolist()
         out["test_mae"] = float(np.mean(out["test_mae_xy"]))
+        out["test_mae_seeds"] = [float(mae(job.y_test, p).mean()) for p in fit.predict_all(job.X_test)]
     out["label"] = job.label
     out["train_s"] = time.perf_counter() - t0
     if job.keep_model:
-        out["model"] = best
+        out["model"], out["fit"] = best, fit
     return out
 
 
@@ -612,16 +615,18 @@ def white_box(data: Data, P: Params, plant) -> tuple[WhiteBox, dict]:
            "misfit_rms_xy": np.sqrt(np.mean(dF ** 2, axis=0)).tolist(), "force_rms_xy": rms_F.tolist(),
            "misfit_ratio": float(np.sqrt(np.mean(dF ** 2)) / np.sqrt(np.mean(d.tau[every] ** 2))),
            "misfit_peak_ratio": float(np.abs(dF).max() / np.abs(d.tau[every]).max()),
+           "misfit_peak_ratio_xy": (np.abs(dF).max(axis=0) / np.abs(d.tau[every]).max(axis=0)).tolist(),
            "theta": wb.theta.tolist()}
     return wb, out
 
 
 def _lnn_job(d: Dataset, sub: Subset, P: Params, layers, neurons, activation, n_seeds, epochs,
-             label, keep=False) -> LNNJob:
+             label, keep=False, eval_idx=None) -> LNNJob:
     return LNNJob(layers=layers, neurons=neurons, activation=activation, n_seeds=n_seeds, epochs=tuple(epochs),
                   lrs=tuple(P.lnn_lrs), batch_size=P.batch_size, seed=P.seed, X=features(d, sub.train),
                   y=d.tau[sub.train], X_val=features(d, sub.val), y_val=d.tau[sub.val], label=label,
-                  keep_model=keep)
+                  keep_model=keep, X_eval=None if eval_idx is None else features(d, eval_idx),
+                  y_eval=None if eval_idx is None else d.tau[eval_idx])
 
 
 def inner_mask(xy: np.ndarray, P: Params) -> np.ndarray:
@@ -648,10 +653,14 @@ def lnn_stage(data: Data, P: Params, plant) -> dict:
         for neurons in P.size_neurons:
             jobs[f"size/{layers}x{neurons}"] = _lnn_job(d, main_sub, P, layers, neurons, "tanh", P.study_seeds,
                                                         P.study_epochs, f"{layers}x{neurons}")
+    # each count is also scored on one common set, the chosen LNN's validation part (every validation
+    # sample carries the global validation label, so no model of the sweep trained on it): a sweep
+    # compared on one set, not each count on its own validation samples
+    common = np.sort(main_sub.val)
     for n in P.sample_counts:
         sub = split_subset(len(d), n, lab, _stream(P, 4, n))
         jobs[f"samples/{n}"] = _lnn_job(d, sub, P, P.lnn_layers, P.lnn_neurons, P.lnn_activation,
-                                        P.study_seeds, P.study_epochs, f"{n} samples")
+                                        P.study_seeds, P.study_epochs, f"{n} samples", eval_idx=common)
     # extrapolation: the inner workspace only
     inner = np.nonzero(inner_mask(xy_of(d, plant), P))[0]
     pick = inner[subsample(len(inner), P.lnn_samples)]
@@ -672,6 +681,10 @@ def lnn_stage(data: Data, P: Params, plant) -> dict:
            "samples": {int(k.split("/", 1)[1]): v for k, v in res.items() if k.startswith("samples/")},
            "extrap": {"lnn": res["extrap/lnn"], "fnn": res["extrap/fnn"], "n_inner_train": int(len(isub.train))}}
     out["samples_train"] = {n: int(len(jobs[f"samples/{n}"].X)) for n in P.sample_counts}
+    # the nominal training part of each count (the paper's "14,000 or 35,000 samples" are 70 % of 20,000
+    # and 50,000): the sweep's x in the claim, where the evenly spaced subsets give 14,036 or 34,980
+    out["samples_nominal"] = {n: int(round(n * (1 - P.val_fraction))) for n in P.sample_counts}
+    out["n_eval"] = int(len(common))
     out["main_layers"], out["main_neurons"] = P.lnn_layers, P.lnn_neurons
     return out
 
@@ -735,53 +748,94 @@ class Combined:
         return self.predict_xyz(d.q[sl], d.qd[sl], d.qdd[sl])
 
 
+def combined_per_seed(lnn: dict, fnn: dict) -> list[Combined]:
+    """LNN+FNN for each seed of the chosen FNN, all on the chosen LNN (the best of its seeds, as the
+    paper selects it, and the one the FNN's residue came from): the seeds behind the intervals of the
+    Table 1, offline-test and closed-loop claims. Index ``fnn["main"]["best"]`` is the paper's pick."""
+    fit = fnn["main"]["fit"]
+    return [Combined(lnn["main"]["model"], fit.for_seed(s)) for s in fit.seeds]
+
+
+def _net_list(nets) -> list[Combined]:
+    return [nets] if isinstance(nets, Combined) else list(nets)
+
+
+def _forces(nets: list[Combined], q, qd, qdd) -> list[np.ndarray]:
+    """Each net's F (N, 2); the LNN part computed once where the nets share their LNN."""
+    X = np.hstack([q, qd, qdd])
+    shared = all(n.lnn is nets[0].lnn for n in nets)
+    base = nets[0].lnn.predict(X) if shared else None
+    return [(base if shared else n.lnn.predict(X)) + n.fnn.predict(np.hstack([q, qd])) for n in nets]
+
+
 def wb_force(wb: WhiteBox, plant, d: Dataset, idx=None, group=None) -> np.ndarray:
     sl = slice(None) if idx is None else idx
     groups = d.extras["group"][sl] if group is None else np.full(len(d.q[sl]), group)
     return wb.predict(plant.regressor(d.q[sl], d.qd[sl], d.qdd[sl]), groups)
 
 
-def table1(data: Data, lnn: dict, combined: Combined, wb: WhiteBox, plant) -> dict:
+def _table1_row(y_tr, f_tr, y_va, f_va) -> dict:
+    tr, va = mae(y_tr, f_tr), mae(y_va, f_va)
+    return {"train_mae": float(tr.mean()), "val_mae_x": float(va[0]), "val_mae_y": float(va[1]),
+            "val_mae": float(va.mean())}
+
+
+def table1(data: Data, lnn: dict, nets, wb: WhiteBox, plant, best: int = 0) -> dict:
     """Table 1 on the LNN's own training and validation samples, for the three models:
-    {model: {train_mae, val_mae_x, val_mae_y, val_mae}} (N), plus the peak |F| for scale."""
+    {model: {train_mae, val_mae_x, val_mae_y, val_mae}} (N), LNN+FNN with ``nets[best]``; the same
+    entries per seed of ``nets`` (lists) under "LNN+FNN per seed"; the peak |F| (and per channel) for
+    scale."""
     d, sub = data.all, lnn["main"]["subset"]
-    out = {}
-    preds = {"LNN": lambda idx: lnn_force(lnn["main"]["model"], d, idx),
-             "LNN+FNN": lambda idx: combined.predict(d, idx),
-             "white box": lambda idx: wb_force(wb, plant, d, idx)}
-    for name, f in preds.items():
-        tr, va = mae(d.tau[sub.train], f(sub.train)), mae(d.tau[sub.val], f(sub.val))
-        out[name] = {"train_mae": float(tr.mean()), "val_mae_x": float(va[0]), "val_mae_y": float(va[1]),
-                     "val_mae": float(va.mean())}
+    nets = _net_list(nets)
+    y_tr, y_va = d.tau[sub.train], d.tau[sub.val]
+    out = {"LNN": _table1_row(y_tr, lnn_force(lnn["main"]["model"], d, sub.train),
+                              y_va, lnn_force(lnn["main"]["model"], d, sub.val))}
+    f_tr = _forces(nets, d.q[sub.train], d.qd[sub.train], d.qdd[sub.train])
+    f_va = _forces(nets, d.q[sub.val], d.qd[sub.val], d.qdd[sub.val])
+    rows = [_table1_row(y_tr, a, y_va, b) for a, b in zip(f_tr, f_va)]
+    out["LNN+FNN"] = rows[best]
+    out["white box"] = _table1_row(y_tr, wb_force(wb, plant, d, sub.train), y_va, wb_force(wb, plant, d, sub.val))
+    out["LNN+FNN per seed"] = {k: [r[k] for r in rows] for k in rows[0]}
     out["peak_force"] = float(np.abs(d.tau[sub.all]).max())
+    out["peak_force_xy"] = np.abs(d.tau[sub.all]).max(axis=0).tolist()
     return out
 
 
-def offline_test(data: Data, combined: Combined, wb: WhiteBox, plant) -> dict:
-    """Section 3.5: offset-corrected MAE of both models on each test set, and their averages."""
-    rows = []
+def offline_test(data: Data, nets, wb: WhiteBox, plant, best: int = 0) -> dict:
+    """Section 3.5: offset-corrected MAE of both models on each test set, and their averages; the
+    networks are ``nets[best]`` in the per-set rows, and every seed's average is in ``nn_mae_seeds``."""
+    nets = _net_list(nets)
+    rows, per_seed = [], []
     for ds in data.test:
-        nn_ = offset_corrected_mae(ds.tau, combined.predict(ds))
+        F = _forces(nets, ds.q, ds.qd, ds.qdd)
+        per_seed.append([float(offset_corrected_mae(ds.tau, f).mean()) for f in F])
         w = offset_corrected_mae(ds.tau, wb_force(wb, plant, ds, group=TEST_GROUP))
-        off = (ds.tau - combined.predict(ds)).mean(axis=0)
-        rows.append({"wavelength": ds.meta["wavelength"], "nn": float(nn_.mean()), "wb": float(w.mean()),
-                     "nn_offset_xy": off.tolist(), "nn_plain": float(mae(ds.tau, combined.predict(ds)).mean())})
+        off = (ds.tau - F[best]).mean(axis=0)
+        rows.append({"wavelength": ds.meta["wavelength"], "nn": per_seed[-1][best], "wb": float(w.mean()),
+                     "nn_offset_xy": off.tolist(), "nn_plain": float(mae(ds.tau, F[best]).mean())})
     nn_mean = float(np.mean([r["nn"] for r in rows]))
     wb_mean = float(np.mean([r["wb"] for r in rows]))
-    return {"sets": rows, "nn_mae": nn_mean, "wb_mae": wb_mean, "ratio": nn_mean / wb_mean}
+    return {"sets": rows, "nn_mae": nn_mean, "wb_mae": wb_mean, "ratio": nn_mean / wb_mean,
+            "nn_mae_seeds": np.mean(per_seed, axis=0).tolist()}
 
 
 def extrapolation(data: Data, lnn: dict, plant, P: Params) -> dict:
-    """The paper's motivation tested: the inner-trained LNN and plain FNN on the test sets,
-    inside and outside the inner workspace. {model: {inner_mae, outer_mae, growth}}."""
+    """The paper's motivation tested: the inner-trained LNN and plain FNN on the test sets, inside
+    and outside the inner workspace. {model: {inner_mae, outer_mae, growth}} of the best seed (by
+    validation MAE), and the same per seed (lists: ``inner_mae_seeds``, ``outer_mae_seeds``,
+    ``growth_seeds``)."""
     t = data.test_all
     inner = inner_mask(xy_of(t, plant), P)
     X = features(t)
     out = {"n_inner": int(inner.sum()), "n_outer": int((~inner).sum()), "radius_m": P.extrap_radius * P.amplitude}
     for name in ("lnn", "fnn"):
-        yhat = lnn["extrap"][name]["model"].predict(X)
-        mi, mo = float(mae(t.tau[inner], yhat[inner]).mean()), float(mae(t.tau[~inner], yhat[~inner]).mean())
-        out[name] = {"inner_mae": mi, "outer_mae": mo, "growth": mo / mi}
+        res = lnn["extrap"][name]
+        every = res["model"].predict_all(X) if name == "lnn" else res["fit"].predict_all(X)
+        mi = [float(mae(t.tau[inner], y[inner]).mean()) for y in every]
+        mo = [float(mae(t.tau[~inner], y[~inner]).mean()) for y in every]
+        b = res["best"]
+        out[name] = {"inner_mae": mi[b], "outer_mae": mo[b], "growth": mo[b] / mi[b], "inner_mae_seeds": mi,
+                     "outer_mae_seeds": mo, "growth_seeds": [o / i for o, i in zip(mo, mi)]}
     return out
 
 
@@ -815,195 +869,247 @@ def _track_task(item) -> dict:
                       "F_ff": np.asarray(raw.extras["F_ff"])[::every], "F_fb": np.asarray(raw.extras["F_fb"])[::every]}}
 
 
-def closed_loop(P: Params, plant, wb: WhiteBox, combined: Combined) -> dict:
+def _loop_ratios(run: dict, pd: dict) -> None:
+    run["reduction"] = 1 - run["rms_error"] / pd["rms_error"]
+    fb = float(np.sqrt(np.mean(np.square(run["rms_fb_xy"]))))
+    ff_ = float(np.sqrt(np.mean(np.square(run["rms_ff_xy"]))))
+    run["fb_over_ff"] = fb / ff_ if ff_ > 0 else float("inf")
+
+
+def closed_loop(P: Params, plant, wb: WhiteBox, nets, best: int = 0) -> dict:
     """PD alone, PD + white-box FF and PD + LNN+FNN FF on the λ = 4.0 reference, in the
-    simulator (the three runs in parallel). Per controller: RMS tracking error (rad), RMS of
-    F_ff and F_fb (N) over the run without ``track_trim`` at each end, and a decimated trace."""
+    simulator (the runs in parallel), the LNN+FNN once per net of ``nets`` (one per FNN seed).
+    Per controller: RMS tracking error (rad), RMS of F_ff and F_fb (N) over the run without
+    ``track_trim`` at each end, and a decimated trace; "pd_nn" is ``nets[best]``'s run, and
+    "pd_nn_seeds" holds every net's reduction, F_fb/F_ff ratio and RMS error (lists)."""
+    nets = _net_list(nets)
     t, q, qd, qdd = reference_track(P, plant)
-    ff = {"pd": None,
-          "pd_wb": wb.predict(plant.regressor(q, qd, qdd), np.full(len(q), TEST_GROUP)),
-          "pd_nn": combined.predict_xyz(q, qd, qdd)}
+    ffs = [None, wb.predict(plant.regressor(q, qd, qdd), np.full(len(q), TEST_GROUP))] + _forces(nets, q, qd, qdd)
     dt = plant.params.dt
-    res = parallel.map(_track_task, [(q, ff[k], TEST_GROUP, P.track_trim, dt) for k in CONTROLLERS],
+    res = parallel.map(_track_task, [(q, ff, TEST_GROUP, P.track_trim, dt) for ff in ffs],
                        desc="closed loop" if P.progress else None)
-    out = dict(zip(CONTROLLERS, res))
-    for k in ("pd_wb", "pd_nn"):
-        out[k]["reduction"] = 1 - out[k]["rms_error"] / out["pd"]["rms_error"]
-        fb = float(np.sqrt(np.mean(np.square(out[k]["rms_fb_xy"]))))
-        ff_ = float(np.sqrt(np.mean(np.square(out[k]["rms_ff_xy"]))))
-        out[k]["fb_over_ff"] = fb / ff_ if ff_ > 0 else float("inf")
+    out = {"pd": res[0], "pd_wb": res[1], "pd_nn": res[2 + best]}
+    for run in res[1:]:
+        _loop_ratios(run, res[0])
+    seeds = res[2:]
+    for k, r in enumerate(seeds):
+        if k != best:
+            r.pop("trace")
+    out["pd_nn_seeds"] = {key: [r[key] for r in seeds] for key in ("reduction", "fb_over_ff", "rms_error")}
     return out
 
 
 # == the scorecard ================================================================================
-PAPER = {"identifiable": 12, "n_parameters": 17, "misfit": 0.10, "test_nn": 0.0505, "test_wb": 0.0794,
-         "reduction": 0.90, "val_below": 0.02, "lnn_flat_from": 14000, "lnn_flat_to": 35000}
+# Every test below is declared before any run. Where the paper gives a number it is quoted; where it
+# gives only words ("hardly changes", "much smaller") the number is ours, chosen when the study was
+# first written and never moved after a result.
+FLAT = 0.15       # "increases" / "hardly changes" / "clearly advantageous" (§3.3, §3.4): a change beyond
+                  # 15 % of the curve's value counts as a change (the paper gives no number)
+FB_SMALL = 0.2    # §3.6 "significantly smaller than the estimated feedforward": RMS F_fb / RMS F_ff
+                  # below 0.2 (the paper gives no number)
+REDUCTION = 0.90  # §3.6 "reduce the tracking error with more than 90%"
+VAL_PERCENT = 0.02  # §3.4, Table 1 "the errors in both forces are comparable and are below 2%"
+MISFIT = 0.10     # §3.2 "The force misfit is less than about 10% compared to the actual force"
+LNN_FLAT_FROM, LNN_FLAT_TO = 14_000, 35_000  # §3.3 "hardly changes when using 14,000 or 35,000 samples"
 
-# Thresholds that decide "holds", fixed before any result was seen.
-MISFIT_FACTOR = 3.0      # "misfit about 10 % of the force": RMS ΔF / RMS F within a factor 3 of 0.10
-SIMILAR_MAE = 0.20       # two best MAEs "similar": within 20 % of each other
-FLAT = 0.15              # "hardly changes": within 15 %; "increases": more than 15 %
-OVERFIT_MARGIN = 0.0     # large FNN overfits: lower train/val MAE than the chosen net and higher test MAE
-REDUCTION = 0.90         # both feedforwards cut the RMS tracking error by more than 90 %
-FB_SMALL = 0.2           # "feedback much smaller than feedforward": RMS F_fb / RMS F_ff below 0.2
-VAL_PERCENT = 0.02       # Table 1's "errors below 2 %": LNN+FNN validation MAE / peak |F|
+CLAIMS = (
+    claims_engine.Threshold(
+        "wb_identifiable",
+        f"At most 12 of the white box's 17 parameters (13 physical, 2×2 offsets) are identifiable: with more "
+        f"than r* combinations the residual stays within {RESIDUAL_TOL:.0%} of the full fit's (§3.2)",
+        paper_value=12, op="<=", threshold=12),
+    claims_engine.Every(
+        "wb_misfit_10pct",
+        "The white box's force misfit is less than about 10 % of the force, on each actuator force "
+        "(§3.2, Fig. 3: peak |ΔF| over peak |F|)",
+        paper_value=MISFIT, op="<", threshold=MISFIT),
+    claims_engine.Choice(
+        "lnn_tanh_preferred",
+        "Of softplus, sigmoid, ReLU and tanh on a 6 × 32 LNN, tanh is the one to prefer (§3.3): its seeds "
+        "give the lowest validation MAE, beyond the seed spread",
+        paper_value="tanh", expected="tanh", better="lower"),
+    claims_engine.Choice(
+        "lnn_size_8x32",
+        "Of the LNN size grid (tanh), 8 hidden layers of 32 neurons give the lowest validation MAE (§3.3)",
+        paper_value="8x32", expected="8x32", better="lower"),
+    claims_engine.Trend(
+        "lnn_flat_above_14k",
+        f"The LNN's MAE rises when fewer than 14,000 training samples are used and hardly changes from "
+        f"14,000 to 35,000 (§3.3; a change is one beyond ±{FLAT:.0%}; every count scored on one common "
+        "validation set)",
+        paper_value=[LNN_FLAT_FROM, LNN_FLAT_TO], shape="levels_off", direction="decreasing",
+        knee=LNN_FLAT_FROM, tol=FLAT, relative=True),
+    claims_engine.Every(
+        "fnn_large_overfits",
+        "Large FNNs overfit (§3.4): the grid's largest net has a lower training and validation MAE than the "
+        "chosen net but a higher MAE on the separate test trajectories (each a per-seed difference, "
+        "positive when the claim's side holds)",
+        paper_value="lower train/validation MAE, higher test MAE", op=">", threshold=0.0),
+    claims_engine.Choice(
+        "fnn_tanh_preferred",
+        "Of the activations §3.3 names (softplus, sigmoid, ReLU, tanh), tanh is the one to prefer for the "
+        "3 × 16 residual FNN (§3.4): its seeds give the lowest validation MAE, beyond the seed spread",
+        paper_value="tanh", expected="tanh", better="lower"),
+    claims_engine.Trend(
+        "fnn_more_samples_help",
+        f"More samples help the FNN (§3.4, Fig. 4): its MAE on the test trajectories falls by more than "
+        f"{FLAT:.0%} from the fewest samples to the most",
+        paper_value="MAE falls with samples", shape="decreasing", tol=FLAT, relative=True),
+    claims_engine.Every(
+        "table1_lnn_fnn_best",
+        "Table 1: adding the FNN lowers the LNN's validation MAE, and LNN+FNN's is below the white box's "
+        "(per-seed differences, positive when LNN+FNN is lower)",
+        paper_value="LNN+FNN lowest", op=">", threshold=0.0),
+    claims_engine.Every(
+        "table1_below_2pct",
+        "Table 1: the LNN+FNN validation MAE of each force is below 2 % (of that force's peak |F|)",
+        paper_value=VAL_PERCENT, op="<", threshold=VAL_PERCENT),
+    claims_engine.Order(
+        "test_nn_below_wb",
+        "On the ten test trajectories the networks' offset-corrected MAE is below the white box's (§3.5)",
+        paper_value=[0.0505, 0.0794], names=("LNN+FNN", "white box")),
+    claims_engine.Every(
+        "ff_cuts_error_90pct",
+        "Both feedforwards, white box and LNN+FNN, cut the RMS tracking error by more than 90 % against PD "
+        "alone (§3.6)",
+        paper_value=REDUCTION, op=">", threshold=REDUCTION),
+    claims_engine.Threshold(
+        "fb_much_smaller",
+        f"With the LNN+FNN feedforward the feedback force is much smaller than the feedforward (§3.6, "
+        f"Fig. 6; RMS F_fb / RMS F_ff below {FB_SMALL:g})",
+        paper_value="much smaller (Fig. 6)", op="<", threshold=FB_SMALL),
+    claims_engine.Order(
+        "lnn_extrapolates_better",
+        "Beyond the paper (its motivation, not a result it reports): trained on the inner workspace only, "
+        "the LNN's error grows less outside it than a plain FNN's of the same size (growth = outer MAE / "
+        "inner MAE on the test trajectories)",
+        beyond=True, names=("LNN", "plain FNN")),
+)
+_C = {c.id: c for c in CLAIMS}
+
+STUDY = Study(
+    name=NAME,
+    title="Lagrangian network + residual FNN feedforward for a 2-DOF flexure manipulator",
+    citation="Feedforward Control for a Manipulator with Flexure Joints Using a Lagrangian Neural "
+             "Network; shared/seeds/01_lnn_feedforward_flexure_manipulator.txt",
+    params=Params,
+    profiles=PROFILES,
+    claims=CLAIMS,
+)
 
 
-def _pick_close(d: dict, target: int):
-    """The key of ``d`` (ints) closest to ``target`` on a log scale."""
-    return min(d, key=lambda k: abs(np.log(k / target)))
+def _n_weights(label: str) -> int:
+    """Rough size of an "LxN" net (hidden-to-hidden weights dominate): L·N²."""
+    layers, neurons = (int(x) for x in label.split("x"))
+    return layers * neurons ** 2
 
 
-def preferred_activation(results: dict) -> str:
-    """The paper's rule for an activation study (sections 3.3-3.4): among the activations whose best
-    MAE is within ``SIMILAR_MAE`` of the lowest, the one with the smallest std over seeds."""
-    best = min(v["best_mae"] for v in results.values())
-    similar = [a for a, v in results.items() if v["best_mae"] <= best * (1 + SIMILAR_MAE)]
-    return min(similar, key=lambda a: results[a]["std"])
+def _g(x) -> str:
+    return f"{x:.3g}"
 
 
-def claims(wbm: dict, lnn: dict, fnn: dict, t1: dict, test: dict, cl: dict, ex: dict) -> list[dict]:
-    """The scorecard: the paper's number, ours, whether it holds and a note (numbers only)."""
+def _seeds_text(xs) -> str:
+    return "/".join(f"{x:.3g}" for x in xs)
+
+
+def _activation_note(res: dict) -> str:
+    lowest = min(res, key=lambda a: res[a]["best_mae"])
+    steady = min(res, key=lambda a: res[a]["std"])
+    return ("Validation MAE per seed (N): " + "; ".join(f"{a} {_seeds_text(v['mae_seeds'])}" for a, v in res.items())
+            + f". The paper's own reading (best of the seeds, then the smallest std) has no interval: here the "
+            f"lowest best-of-seeds MAE is {lowest}'s ({_g(res[lowest]['best_mae'])} N) and the smallest std "
+            f"{steady}'s ({res[steady]['std']:.2g} N).")
+
+
+def claims(wbm: dict, lnn: dict, fnn: dict, t1: dict, test: dict, cl: dict, ex: dict) -> list:
+    """The scorecard: one engine verdict per declared claim (``CLAIMS``), from the stages' results;
+    the learned models' quantities per seed (lists), so the engine gives each its interval."""
     out = []
-    # -- white box
+    # -- white box (deterministic)
     r = wbm["rank"]
-    out.append(dict(
-        id="wb_identifiable",
-        claim="No more than 12 of the 17 white-box parameters (13 physical + 2×2 offsets) are identifiable: "
-              f"the residual hardly decreases (within {RESIDUAL_TOL:.0%} of the full fit) beyond r combinations",
-        paper_value=PAPER["identifiable"], ours=r, holds=r <= PAPER["identifiable"],
-        note=f"Singular values of the column-scaled Φ relative to the largest: smallest "
-             f"{min(wbm['singular_values']):.2g}; residual RMS at r = {r}: {wbm['residual_rms'][r - 1]:.3g} N, "
-             f"all 17: {wbm['residual_rms'][-1]:.3g} N."))
-    m = wbm["misfit_ratio"]
-    lo, hi = PAPER["misfit"] / MISFIT_FACTOR, PAPER["misfit"] * MISFIT_FACTOR
-    out.append(dict(
-        id="wb_misfit_10pct",
-        claim=f"The white-box misfit is about 10 % of the force (RMS ΔF / RMS F within ×{MISFIT_FACTOR:g} of 0.10)",
-        paper_value=PAPER["misfit"], ours=round(m, 4), holds=lo <= m <= hi,
-        note=f"Peak |ΔF| / peak |F| = {wbm['misfit_peak_ratio']:.3g}." + (
-            "" if m >= lo else " Our plant's unmodelled effects are smaller than the real set-up's.")))
-    # -- LNN activation
+    out.append(_C["wb_identifiable"].evaluate(r, note=(
+        f"r* = {r}; singular values of the column-scaled Φ relative to the largest: smallest "
+        f"{min(wbm['singular_values']):.2g}; residual RMS at r*: {wbm['residual_rms'][r - 1]:.3g} N, with all 17: "
+        f"{wbm['residual_rms'][-1]:.3g} N.")))
+    peak = wbm["misfit_peak_ratio_xy"]
+    out.append(_C["wb_misfit_10pct"].evaluate({"F_x": peak[0], "F_y": peak[1]}, note=(
+        f"RMS ΔF / RMS F = {wbm['misfit_ratio']:.3g}. The paper calls its misfit somewhat larger than it "
+        "expected; the claim is the bound it states, and how far below it ours lies says how much smaller our "
+        "plant's unmodelled effects are than the real set-up's.")))
+    # -- LNN side studies (per seed, same data and seeds within a grid: paired)
     act = lnn["activation"]
-    preferred = preferred_activation(act)
-    out.append(dict(
-        id="lnn_tanh_preferred",
-        claim=f"tanh is the preferred LNN activation: among those whose best MAE is within {SIMILAR_MAE:.0%} "
-              "of the lowest, it has the smallest std over seeds",
-        paper_value="tanh", ours=preferred, holds=preferred == "tanh",
-        note="best MAE / std (N): " + ", ".join(f"{a} {v['best_mae']:.3g} / {v['std']:.2g}" for a, v in act.items())))
-    # -- LNN size
+    out.append(_C["lnn_tanh_preferred"].evaluate({a: v["mae_seeds"] for a, v in act.items()},
+                                                 note=_activation_note(act)))
     size = lnn["size"]
-    best_size = min(size, key=lambda k: size[k]["best_mae"])
-    chosen = f"{lnn['main_layers']}x{lnn['main_neurons']}"
-    if chosen in size:
-        ok = size[chosen]["best_mae"] <= size[best_size]["best_mae"] * (1 + SIMILAR_MAE / 2)
-        out.append(dict(
-            id="lnn_size_8x32",
-            claim=f"The chosen {chosen.replace('x', ' × ')} LNN is (within {SIMILAR_MAE / 2:.0%} of) the best of the size grid",
-            paper_value="8x32", ours=best_size, holds=bool(ok),
-            note=f"best MAE {chosen}: {size[chosen]['best_mae']:.3g} N; grid best {best_size}: "
-                 f"{size[best_size]['best_mae']:.3g} N."))
-    # -- LNN samples
-    smp, ntr = lnn["samples"], lnn["samples_train"]
-    by_train = {ntr[n]: smp[n]["best_mae"] for n in smp}
-    k14 = _pick_close(by_train, PAPER["lnn_flat_from"])
-    k35 = max(by_train)
-    kmin = min(by_train)
-    flat = abs(by_train[k35] / by_train[k14] - 1) <= FLAT if k35 != k14 else True
-    rises = by_train[kmin] >= by_train[k14] * (1 + FLAT) if kmin != k14 else False
-    out.append(dict(
-        id="lnn_flat_above_14k",
-        claim=f"LNN error hardly changes (±{FLAT:.0%}) from ~14,000 training samples up, and rises (>{FLAT:.0%}) "
-              "with fewer",
-        paper_value=[PAPER["lnn_flat_from"], PAPER["lnn_flat_to"]], ours=[k14, k35], holds=bool(flat and rises),
-        note="best MAE by training samples: " + ", ".join(f"{k}: {v:.3g} N" for k, v in sorted(by_train.items()))))
-    # -- FNN overfit
+    out.append(_C["lnn_size_8x32"].evaluate({k: v["mae_seeds"] for k, v in size.items()}, note=(
+        "Validation MAE per seed (N): " + "; ".join(f"{k} {_seeds_text(v['mae_seeds'])}" for k, v in size.items())
+        + ". The paper reads the best of 10 seeds; the engine compares the seeds' means with their interval.")))
+    smp, nominal = lnn["samples"], lnn["samples_nominal"]
+    curve = {nominal[n]: smp[n]["eval_mae_seeds"] for n in sorted(smp)}
+    out.append(_C["lnn_flat_above_14k"].evaluate(curve, note=(
+        f"MAE per seed on the common validation set ({lnn['n_eval']} samples) by training samples: "
+        + "; ".join(f"{lnn['samples_train'][n]} {_seeds_text(smp[n]['eval_mae_seeds'])} N" for n in sorted(smp))
+        + " (x is the nominal 70 % of each count).")))
+    # -- FNN side studies
     fs = fnn["size"]
-    chosen_f = f"{fnn['main_layers']}x{fnn['main_neurons']}"
-    largest = max(fs, key=lambda k: np.prod([int(x) for x in k.split("x")]) * int(k.split("x")[1]))
-    if chosen_f in fs and largest != chosen_f:
-        a, b = fs[largest], fs[chosen_f]
-        fits_better = a["best_mae"] < b["best_mae"] and a["train_mae"] < b["train_mae"]
-        worse_test = a["test_mae"] > b["test_mae"] * (1 + OVERFIT_MARGIN)
-        out.append(dict(
-            id="fnn_large_overfits",
-            claim=f"Large FNNs overfit: the largest of the grid ({largest}) fits training and validation data "
-                  f"better than {chosen_f} but does worse on the separate test sets",
-            paper_value="yes", ours=[round(a["best_mae"], 4), round(b["best_mae"], 4), round(a["test_mae"], 4),
-                                     round(b["test_mae"], 4)], holds=bool(fits_better and worse_test),
-            note=f"Values: validation MAE {largest}, {chosen_f}; test MAE {largest}, {chosen_f} (N, LNN+FNN "
-                 f"residue): the large net's test MAE is {100 * (a['test_mae'] / b['test_mae'] - 1):+.1f} % off the "
-                 f"chosen one's, its validation MAE {100 * (a['best_mae'] / b['best_mae'] - 1):+.1f} %."
-                 + ("" if fits_better else " The large net does not fit the validation data better.")
-                 + ("" if worse_test else " It does not do worse on the test sets: no overfitting on our data.")))
+    chosen = f"{fnn['main_layers']}x{fnn['main_neurons']}"
+    largest = max(fs, key=_n_weights)
+    if chosen in fs and largest != chosen:
+        a, b = fs[largest], fs[chosen]
+        items = {"training (chosen − large)": list(np.subtract(b["train_mae_seeds"], a["train_mae_seeds"])),
+                 "validation (chosen − large)": list(np.subtract(b["mae_seeds"], a["mae_seeds"])),
+                 "test (large − chosen)": list(np.subtract(a["test_mae_seeds"], b["test_mae_seeds"]))}
+        note = (f"Largest {largest} vs chosen {chosen}, mean over seeds (N): training "
+                f"{_g(np.mean(a['train_mae_seeds']))} vs {_g(np.mean(b['train_mae_seeds']))}, validation "
+                f"{_g(np.mean(a['mae_seeds']))} vs {_g(np.mean(b['mae_seeds']))}, test {_g(np.mean(a['test_mae_seeds']))} "
+                f"vs {_g(np.mean(b['test_mae_seeds']))}. Each is a residue of the chosen LNN; train and validation "
+                "on the same study subset, test on the ten test trajectories.")
+    else:
+        items, note = {}, f"The grid has no net larger than the chosen {chosen} beside it."
+    out.append(_C["fnn_large_overfits"].evaluate(items, note=note))
     fa = fnn["activation"]
-    fpref = preferred_activation(fa)
-    out.append(dict(
-        id="fnn_tanh_preferred",
-        claim=f"tanh is the preferred FNN activation: among those whose best validation MAE is within "
-              f"{SIMILAR_MAE:.0%} of the lowest, it has the smallest std over seeds",
-        paper_value="tanh", ours=fpref, holds=fpref == "tanh",
-        note="best MAE / std (N): " + ", ".join(f"{a} {v['best_mae']:.3g} / {v['std']:.2g}" for a, v in fa.items())))
+    out.append(_C["fnn_tanh_preferred"].evaluate({a: v["mae_seeds"] for a, v in fa.items()}, note=(
+        _activation_note(fa) + " The paper does not list the activations it tried for the FNN; these are the four "
+        "of its LNN study (§3.4 says it follows a similar procedure).")))
     fsm = fnn["samples"]
-    lo_n, hi_n = min(fsm), max(fsm)
-    gain = 1 - fsm[hi_n]["test_mae"] / fsm[lo_n]["test_mae"]
-    out.append(dict(
-        id="fnn_more_samples_help",
-        claim=f"Fig. 4: more samples help the FNN: its test MAE with the most samples is at least {FLAT:.0%} "
-              "below that with the fewest",
-        paper_value="yes", ours=round(gain, 4), holds=gain >= FLAT,
-        note="test / validation MAE by samples (N): " + ", ".join(
-            f"{n}: {fsm[n]['test_mae']:.3g} / {fsm[n]['best_mae']:.3g}" for n in sorted(fsm))))
-    # -- Table 1
-    L, LF, W = t1["LNN"]["val_mae"], t1["LNN+FNN"]["val_mae"], t1["white box"]["val_mae"]
-    out.append(dict(
-        id="table1_lnn_fnn_best",
-        claim="Table 1: LNN+FNN has a lower validation MAE than the LNN alone and than the white box",
-        paper_value="yes", ours=[round(LF, 4), round(L, 4), round(W, 4)], holds=LF < L and LF < W,
-        note="Values: validation MAE (mean of F_x, F_y) LNN+FNN, LNN, white box (N)."))
-    rel = LF / t1["peak_force"]
-    out.append(dict(
-        id="table1_below_2pct",
-        claim="Table 1: the LNN+FNN errors are below 2 % (validation MAE / peak |F|)",
-        paper_value=VAL_PERCENT, ours=round(rel, 5), holds=rel < VAL_PERCENT,
-        note=f"peak |F| {t1['peak_force']:.3g} N."))
+    out.append(_C["fnn_more_samples_help"].evaluate({n: fsm[n]["test_mae_seeds"] for n in sorted(fsm)}, note=(
+        "Test MAE per seed by samples (N): " + "; ".join(f"{n} {_seeds_text(fsm[n]['test_mae_seeds'])}"
+                                                       for n in sorted(fsm))
+        + ". Test, not validation: the ten test trajectories are one set for every count, where each count's "
+        "validation samples are its own.")))
+    # -- Table 1: the chosen LNN (best of its seeds) with each seed of the chosen FNN
+    seeds = t1["LNN+FNN per seed"]
+    L, W = t1["LNN"]["val_mae"], t1["white box"]["val_mae"]
+    out.append(_C["table1_lnn_fnn_best"].evaluate(
+        {"LNN − LNN+FNN": [L - x for x in seeds["val_mae"]], "white box − LNN+FNN": [W - x for x in seeds["val_mae"]]},
+        note=f"Validation MAE (N): LNN {_g(L)}, white box {_g(W)}, LNN+FNN per FNN seed {_seeds_text(seeds['val_mae'])} "
+             "(on the chosen LNN, the best of its seeds: the interval covers the FNN's seeds)."))
+    px, py = t1["peak_force_xy"]
+    out.append(_C["table1_below_2pct"].evaluate(
+        {"F_x": [x / px for x in seeds["val_mae_x"]], "F_y": [y / py for y in seeds["val_mae_y"]]},
+        note=f"Peak |F_x|, |F_y| {_g(px)}, {_g(py)} N; validation MAE per FNN seed F_x {_seeds_text(seeds['val_mae_x'])}, "
+             f"F_y {_seeds_text(seeds['val_mae_y'])} N."))
     # -- offline test
-    out.append(dict(
-        id="test_nn_below_wb",
-        claim="Offset-corrected test MAE over the ten test trajectories: the networks below the white box "
-              "(ratio networks / white box below 1)",
-        paper_value=round(PAPER["test_nn"] / PAPER["test_wb"], 3), ours=round(test["ratio"], 4),
-        holds=test["ratio"] < 1,
-        note=f"Ours: {test['nn_mae']:.4g} N vs {test['wb_mae']:.4g} N (paper 0.0505 vs 0.0794 N)."))
+    out.append(_C["test_nn_below_wb"].evaluate({"LNN+FNN": test["nn_mae_seeds"], "white box": test["wb_mae"]}, note=(
+        f"Offset-corrected MAE, mean of the ten sets (N): LNN+FNN per FNN seed {_seeds_text(test['nn_mae_seeds'])}, "
+        f"white box {_g(test['wb_mae'])}; ratio {test['ratio']:.3g} with the chosen seed (paper 0.0505 / 0.0794 = "
+        "0.64).")))
     # -- closed loop
-    red = [cl["pd_wb"]["reduction"], cl["pd_nn"]["reduction"]]
-    out.append(dict(
-        id="ff_cuts_error_90pct",
-        claim="Both feedforwards cut the RMS tracking error by more than 90 % against PD alone",
-        paper_value=PAPER["reduction"], ours=[round(x, 4) for x in red], holds=min(red) > REDUCTION,
-        note=f"Values: white box, LNN+FNN. RMS error PD alone {1e3 * cl['pd']['rms_error']:.3g} mrad, "
-             f"white box {1e3 * cl['pd_wb']['rms_error']:.3g}, LNN+FNN {1e3 * cl['pd_nn']['rms_error']:.3g}."))
-    fb = cl["pd_nn"]["fb_over_ff"]
-    out.append(dict(
-        id="fb_much_smaller",
-        claim=f"In closed loop with the LNN+FNN feedforward the feedback force is much smaller than the "
-              f"feedforward (RMS F_fb / RMS F_ff < {FB_SMALL:g})",
-        paper_value="yes", ours=round(fb, 4), holds=fb < FB_SMALL,
-        note=f"With the white-box feedforward: {cl['pd_wb']['fb_over_ff']:.3g}."))
-    # -- extrapolation
-    gl, gf = ex["lnn"]["growth"], ex["fnn"]["growth"]
-    out.append(dict(
-        id="lnn_extrapolates_better",
-        claim="Trained on the inner workspace only, the LNN's error grows less outside it than a plain FNN's "
-              "of the same size (growth = outer MAE / inner MAE on the test trajectories)",
-        paper_value="(motivation)", ours=[round(gl, 3), round(gf, 3)], holds=gl < gf,
-        note=f"Values: LNN, FNN growth. Inner/outer MAE LNN {ex['lnn']['inner_mae']:.3g}/{ex['lnn']['outer_mae']:.3g} N, "
-             f"FNN {ex['fnn']['inner_mae']:.3g}/{ex['fnn']['outer_mae']:.3g} N; inner radius "
-             f"{1e3 * ex['radius_m']:.3g} mm."
-             + (f" In absolute terms the LNN is worse outside: {ex['lnn']['outer_mae'] / ex['fnn']['outer_mae']:.2g}× "
-                "the FNN's outer error."
-                if ex["lnn"]["outer_mae"] > ex["fnn"]["outer_mae"] else "")))
+    ps = cl["pd_nn_seeds"]
+    out.append(_C["ff_cuts_error_90pct"].evaluate({"white box": cl["pd_wb"]["reduction"], "LNN+FNN": ps["reduction"]},
+                                                  note=(
+        f"RMS tracking error (mrad): PD alone {1e3 * cl['pd']['rms_error']:.3g}, white box "
+        f"{1e3 * cl['pd_wb']['rms_error']:.3g}, LNN+FNN per FNN seed {_seeds_text(1e3 * np.asarray(ps['rms_error']))}.")))
+    out.append(_C["fb_much_smaller"].evaluate(ps["fb_over_ff"], note=(
+        f"Per FNN seed {_seeds_text(ps['fb_over_ff'])}; with the white-box feedforward {_g(cl['pd_wb']['fb_over_ff'])}.")))
+    # -- extrapolation (beyond the paper)
+    gl, gf = ex["lnn"]["growth_seeds"], ex["fnn"]["growth_seeds"]
+    lo, fo = np.mean(ex["lnn"]["outer_mae_seeds"]), np.mean(ex["fnn"]["outer_mae_seeds"])
+    out.append(_C["lnn_extrapolates_better"].evaluate({"LNN": gl, "plain FNN": gf}, note=(
+        f"Growth per seed: LNN {_seeds_text(gl)}, FNN {_seeds_text(gf)}. Inner / outer MAE, mean over seeds: LNN "
+        f"{_g(np.mean(ex['lnn']['inner_mae_seeds']))} / {_g(lo)} N, FNN {_g(np.mean(ex['fnn']['inner_mae_seeds']))} / "
+        f"{_g(fo)} N; inner radius {1e3 * ex['radius_m']:.3g} mm."
+        + (f" In absolute terms the LNN is worse outside: {lo / fo:.2g}× the FNN's outer error." if lo > fo else ""))))
     return out
 
 
@@ -1255,7 +1361,7 @@ def numbers(obj):
     if isinstance(obj, dict):
         out = {}
         for k, v in obj.items():
-            if k in ("model", "subset", "trace", "label") + WALL_CLOCK:
+            if k in ("model", "fit", "subset", "trace", "label") + WALL_CLOCK:
                 continue
             v = numbers(v)
             if v is not None:
