@@ -1,5 +1,6 @@
 """Study 05 (GANs for IK/ID): parameters, task arrays, data sizes, the analytical model, the sweep
-(distributed = in-process, resuming after an interruption), Tables 4/5 and the claims."""
+and its seeds (distributed = in-process, resuming after an interruption), Tables 4/5 and the
+claims on hand-made per-seed tables, the defect classes of issue 14 among them."""
 
 import json
 
@@ -20,8 +21,8 @@ def P_ci():
 
 
 def tiny(P, tmp_path, **kw):
-    """A ci-sized parameter set writing to tmp_path."""
-    return P.replace(data_dir=str(tmp_path), progress=False, hidden=8, epochs=2, **kw)
+    """A ci-sized parameter set writing to tmp_path (one seed unless ``seeds``)."""
+    return P.replace(data_dir=str(tmp_path), progress=False, hidden=8, epochs=2, **{"seeds": 1, **kw})
 
 
 # -- parameters -----------------------------------------------------------------------------------
@@ -40,7 +41,30 @@ def test_profiles_resolve_and_bad_sizes_are_refused():
         studies.resolve(gi.STUDY, "default", {"sizes": (1, 7)})
     with pytest.raises(ParameterError, match="repeat"):
         studies.resolve(gi.STUDY, "default", {"sigmas": (0.2, 0.2)})
+    with pytest.raises(ParameterError, match="empty"):
+        studies.resolve(gi.STUDY, "default", {"sizes": ()})
+    with pytest.raises(ParameterError, match="main_sigma"):
+        studies.resolve(gi.STUDY, "default", {"main_sigma": 0.4})
+    with pytest.raises(ParameterError, match="sigma_sweep"):
+        studies.resolve(gi.STUDY, "default", {"sigma_sweep": ("fetch/id/Base",)})  # the baseline has no σ
 
+
+def test_default_trains_every_kept_cell_with_three_seeds_and_keeps_what_the_claims_read():
+    """Issue 14: every comparison of learners in default uses at least 3 seeds; the seeds are paid
+    for with σ values, not with the methods, sizes or epochs the claims need."""
+    P = studies.resolve(gi.STUDY, "default")
+    assert P.seeds >= 3 and gi.sweep_seeds(P) == tuple(range(P.seed, P.seed + P.seeds))
+    cells = gi.grid(P)
+    kept = {(c["robot"], c["task"], c["method"], c["size"]) for c in cells}
+    assert kept == {(r, t, m, s) for r in gi.ROBOTS for t in gi.TASKS for m in gi.METHODS for s in P.sizes}
+    assert min(P.sizes) == 1 and max(P.sizes) * P.data_unit == P.fetch_samples  # Da1 and the whole pool
+    fetch_id = {c["sigma"] for c in cells if (c["robot"], c["task"], c["method"]) == ("fetch", "id", "GAN")}
+    assert fetch_id == set(P.sigmas) and len(P.sigmas) >= 3  # the σ claim's task has an interior σ
+    per_cell = {}
+    for c in cells:
+        per_cell.setdefault((c["robot"], c["task"], c["method"], c["size"], c["sigma"]), set()).add(c["seed"])
+    assert all(seeds == set(gi.sweep_seeds(P)) for seeds in per_cell.values())
+    assert P.epochs == 30  # the training of a kept cell is as long as before the seeds
 
 def test_notebook_parameters_cell_is_the_params_fields_in_order():
     nb = json.loads(gi.STUDY.notebook.read_text())
@@ -107,20 +131,63 @@ def _toy_pools(seed=0):
     return {"X_pool": X, "Y_pool": Y, "X_test": Xt, "Y_test": Yt}
 
 
-def _toy_sweep(P_ci, tmp_path):
-    P = tiny(P_ci, tmp_path, data_unit=100, sizes=(1, 2), sigmas=(0.0, 0.4))  # pool: toy arrays, not P's
+def _toy_sweep(P_ci, tmp_path, **kw):
+    P = tiny(P_ci, tmp_path, data_unit=100, sizes=(1, 2), sigmas=(0.0, 0.4), main_sigma=0.0,
+             **kw)  # pool: toy arrays, not P's
     data = {("mico", "ik"): _toy_pools()}
     cells = gi.grid(P, robots=("mico",), tasks=("ik",), methods=("GAN", "Base"))
     return P, data, cells
 
 
 def test_grid_holds_every_cell_and_the_baseline_once_per_size(P_ci):
-    P = P_ci.replace(sizes=(1, 2, 3), sigmas=(0.0, 0.2), data_unit=50)
+    P = P_ci.replace(sizes=(1, 2, 3), sigmas=(0.0, 0.2), data_unit=50, seeds=2)
     cells = gi.grid(P)
-    assert len(cells) == 2 * 2 * (4 * 3 * 2 + 3)
-    assert sum(c["method"] == "Base" for c in cells) == 2 * 2 * 3
+    assert len(cells) == 2 * 2 * (4 * 3 * 2 + 3) * 2
+    assert sum(c["method"] == "Base" for c in cells) == 2 * 2 * 3 * 2
     assert all(c["sigma"] is None for c in cells if c["method"] == "Base")
     assert cells[0]["size"] == 3  # the longest cells first
+    assert {c["seed"] for c in cells} == {P.seed, P.seed + 1}
+    # only the named robot/task/method run the σ grid; the others run at main_sigma
+    P = P.replace(sigma_sweep=("fetch/id/GAN", "mico/*/LSGAN"), main_sigma=0.2, seeds=1)
+    sig = {}
+    for c in gi.grid(P):
+        sig.setdefault((c["robot"], c["task"], c["method"]), set()).add(c["sigma"])
+    assert sig[("fetch", "id", "GAN")] == sig[("mico", "ik", "LSGAN")] == sig[("mico", "id", "LSGAN")] == {0.0, 0.2}
+    assert sig[("fetch", "id", "LSGAN")] == sig[("mico", "ik", "GAN")] == {0.2} and sig[("mico", "ik", "Base")] == {None}
+    assert len(gi.grid(P)) == 2 * 2 * 3 * 5 + 3 * 3  # 3 GAN/robot/task series run one more σ at 3 sizes
+
+
+def test_first_seed_keeps_the_cache_key_of_a_single_seed_cell(P_ci):
+    """Cells stored before the seeds were added (every cell trained with P.seed) stay valid: the
+    seed enters the key through the split's seed, which is what it was."""
+    P = P_ci.replace(seed=7)
+    net, digest = gi.net_config(P), "d" * 64
+    cell = dict(robot="mico", task="ik", method="GAN", size=1, sigma=0.2)
+    split = {"data_unit": P.data_unit, "val_fraction": P.val_fraction, "seed": 7}
+    old = gi._cell_key(cell, net, split, digest, gi.run_cell)  # the key of a cell without a seed
+    assert gi._cell_key({**cell, "seed": 7}, net, split, digest, gi.run_cell) == old
+    other = gi._cell_key({**cell, "seed": 8}, net, {**split, "seed": 8}, digest, gi.run_cell)
+    assert other != old
+
+
+def seeded_cell(item):
+    """A cell whose numbers name its seed (and check that the seed reaches the split)."""
+    assert item["seed"] == item["split"]["seed"] == item["cell"]["seed"]
+    c = item["cell"]
+    v = c["size"] + (c["sigma"] or 0.0) + 0.01 * item["seed"]
+    return {"val_rmse": v, "test_rmse": 2 * v, "test_rmse_joint": [v], "train_s": 0.0, "infer_ms": 0.0}
+
+
+def test_sweep_trains_each_cell_per_seed_and_the_table_keeps_every_seed(P_ci, tmp_path):
+    P, data, cells = _toy_sweep(P_ci, tmp_path, seeds=3)
+    res = gi.run_sweep(cells, data, P, cell_fn=seeded_cell, jobs=1)
+    T = gi.sweep_table(cells, res)
+    val, test = T["mico"]["ik"]["GAN"][(2, 0.4)]
+    np.testing.assert_allclose(val, 2.4 + 0.01 * np.arange(3))
+    np.testing.assert_allclose(test, 2 * val)
+    assert gi.table_metrics(T)["mico"]["ik"]["Base"]["Da1"]["val"] == pytest.approx([1.0, 1.01, 1.02])
+    with pytest.raises(ValueError, match="same seeds"):
+        gi.sweep_table(cells[:-1], res[:-1])
 
 
 def test_sweep_on_a_local_cluster_equals_in_process(P_ci, tmp_path):
@@ -190,51 +257,143 @@ def test_paper_tables_are_read_as_printed():
             assert all(len(T[robot][task][m]) == 24 for m in gi.GANS) and len(T[robot][task]["Base"]) == 6
 
 
-def test_the_paper_meets_its_own_claims_but_the_sigma_one():
-    by_id = {c["id"]: c for c in gi.claims(gi.paper_results(), dict(gi.PAPER_ANALYTICAL))}
-    assert all(c["holds"] for k, c in by_id.items() if k != "intermediate_sigma_fetch_id")
-    assert not by_id["intermediate_sigma_fetch_id"]["holds"]  # 2 of 4 methods best at σ = 0.4
-    assert by_id["analytical_worst_mico"]["ours"] == [0.4082, 0.25]
+def _paper_as_seeds(n=3):
+    """The paper's Tables 4/5 as if each cell had been trained n times with the same result."""
+    return {r: {t: {m: {k: tuple(np.full(n, x) for x in v) for k, v in cells.items()}
+                    for m, cells in methods.items()} for t, methods in tasks.items()}
+            for r, tasks in gi.paper_results().items()}
 
 
-def _table(base_val, base_test, gan_val, gan_test, sizes=(1, 6), sigmas=(0.0, 0.2, 0.4)):
-    """A hand-made table: every robot/task alike; the values are callables of (size, σ)."""
+def test_paper_values_are_the_claims_quantities_on_the_papers_tables():
+    pv = {c.id: c.paper_value for c in gi.CLAIMS}
+    assert pv["analytical_worst_mico"][-1] == pytest.approx(0.14 / 0.4082, abs=1e-3)  # Base's best / CAD
+    assert pv["analytical_worst_fetch"][2] == pytest.approx(12.67 / 40.0, abs=1e-3)
+    assert pv["mico_ik_advantage_shrinks"] == pytest.approx([(0.54 - 0.39) / 0.54, 0.15 / 0.54 + 0.01 / 0.16], abs=1e-3)
+    assert pv["mico_ik_all_similar_at_full"] == pytest.approx(0.18 / 0.16 - 1)
+    assert pv["fetch_ik_similar"] == pytest.approx(0.91 / 0.89 - 1, abs=1e-4)
+    assert pv["fetch_id_most_gan_runs_ahead"] == pytest.approx(61 / 96, abs=1e-4)
+    assert pv["hidden_overfitting"] == 0.75
+    assert pv["error_falls_with_size"] is None  # beyond the paper: no paper value
+    assert all(c.beyond == (c.id == "error_falls_with_size") for c in gi.CLAIMS)
+
+
+def test_the_papers_own_tables_meet_its_claims_but_almost_all_runs_and_the_sigma_one():
+    by_id = {v.id: v for v in gi.claims(_paper_as_seeds(), dict(gi.PAPER_ANALYTICAL))}
+    assert {v.id for v in by_id.values()} == {c.id for c in gi.CLAIMS}
+    assert by_id.pop("fetch_id_most_gan_runs_ahead").verdict == "partial"  # 61 of 96: most, not almost all
+    sigma = by_id.pop("intermediate_sigma_fetch_id")
+    assert sigma.verdict == "fails" and "smallest σ wins" in sigma.reason  # averaged over the GANs, σ = 0
+    assert all(v.verdict == "holds" for v in by_id.values()), {k: v.verdict for k, v in by_id.items()}
+
+
+NOISE = np.array([0.0, 0.004, -0.004])  # three seeds
+OFF = {"GAN": 0.0, "LSGAN": 0.05, "BiGAN": 0.10, "DualGAN": 0.15}
+
+
+def _table(base_val, base_test, gan_val, gan_test, sizes=(1, 6), sigmas=(0.0, 0.2, 0.4), noise=NOISE):
+    """A hand-made table of len(noise) seeds, every robot/task alike: the values are callables (of
+    the size for the baseline; of the method, size and σ for the GANs) plus a per-seed noise whose
+    sign alternates between the methods (so that their differences have a spread)."""
+    sign = {m: (-1) ** i for i, m in enumerate((*gi.GANS, gi.BASE))}
+
+    def a(x, m):
+        return np.asarray(x, dtype=float) + sign[m] * np.asarray(noise, dtype=float)
+
     T = {}
     for robot in gi.ROBOTS:
         for task in gi.TASKS:
-            t = {m: {(s, sg): (gan_val(s, sg), gan_test(s, sg)) for s in sizes for sg in sigmas} for m in gi.GANS}
-            t["Base"] = {(s, None): (base_val(s), base_test(s)) for s in sizes}
+            t = {m: {(s, sg): (a(gan_val(m, s, sg), m), a(gan_test(m, s, sg), m)) for s in sizes for sg in sigmas}
+                 for m in gi.GANS}
+            t["Base"] = {(s, None): (a(base_val(s), "Base"), a(base_test(s), "Base")) for s in sizes}
             T.setdefault(robot, {})[task] = t
     return T
 
 
-def test_claims_follow_hand_made_tables():
-    # GANs: test 1.0 at Da1, 0.5 at Da6, best at σ = 0.2; Base: lower validation, test 1.2 then 0.5
-    T = _table(lambda s: 0.1, lambda s: 1.2 if s == 1 else 0.5, lambda s, sg: 0.3,
-               lambda s, sg: (1.0 if s == 1 else 0.5) + abs(sg - 0.2))
-    got = {c["id"]: c for c in gi.claims(T, {"mico": 2.0, "fetch": 2.0})}
-    assert got["analytical_worst_mico"]["holds"] and got["analytical_worst_fetch"]["holds"]
-    assert got["mico_ik_gans_beat_base_smallest"]["holds"] and got["mico_ik_advantage_shrinks"]["holds"]
-    assert got["fetch_id_most_gan_runs_ahead"]["ours"][0] == pytest.approx(1 / 6, abs=1e-4)  # σ = 0.2 at Da1 only
-    assert not got["fetch_id_most_gan_runs_ahead"]["holds"]
-    assert got["hidden_overfitting"]["holds"] and got["error_falls_with_size"]["holds"]
-    assert got["intermediate_sigma_fetch_id"]["holds"] and not got["mico_id_base_ahead"]["holds"]
-    # flip them: the analytical model good, the baseline ahead everywhere, σ = 0 best
-    T = _table(lambda s: 0.5, lambda s: 0.2, lambda s, sg: 0.3, lambda s, sg: 1.0 + sg)
-    got = {c["id"]: c for c in gi.claims(T, {"mico": 0.1, "fetch": 0.1})}
-    assert not got["analytical_worst_mico"]["holds"] and not got["mico_ik_gans_beat_base_smallest"]["holds"]
-    assert got["mico_id_base_ahead"]["holds"] and not got["hidden_overfitting"]["holds"]
-    assert not got["intermediate_sigma_fetch_id"]["holds"] and not got["error_falls_with_size"]["holds"]
-    assert not got["fetch_ik_similar"]["holds"]
-    # too few σ or sizes: not evaluable, so not holding, and said so
-    T = _table(lambda s: 0.1, lambda s: 1.0, lambda s, sg: 0.3, lambda s, sg: 0.5, sizes=(1,), sigmas=(0.2,))
-    got = {c["id"]: c for c in gi.claims(T, {"mico": 2.0, "fetch": 2.0})}
+def _verdicts(T, analytical=2.0):
+    return {v.id: v.verdict for v in gi.claims(T, {"mico": analytical, "fetch": analytical})}
+
+
+def test_claims_hold_on_a_paper_like_table_and_fail_on_the_flipped_one():
+    # GAN best at Da1 by 5 % over LSGAN and 17 % over Base, σ = 0.2 best, all within 10 % at Da6;
+    # Base: much lower validation RMSE, test 1.2 then 0.48
+    T = _table(lambda s: 0.1, lambda s: 1.2 if s == 1 else 0.48, lambda m, s, sg: 0.3,
+               lambda m, s, sg: (1.0 + OFF[m] if s == 1 else 0.5 + 0.2 * OFF[m]) + abs(sg - 0.2))
+    got = _verdicts(T)
+    for k in ("analytical_worst_mico", "analytical_worst_fetch", "mico_ik_gans_beat_base_smallest",
+              "mico_ik_advantage_shrinks", "mico_ik_all_similar_at_full", "fetch_ik_similar",
+              "hidden_overfitting", "error_falls_with_size", "intermediate_sigma_fetch_id"):
+        assert got[k] == "holds", (k, got[k])
+    assert got["mico_id_base_ahead"] == "fails"  # Base behind at Da1
+    assert got["fetch_id_most_gan_runs_ahead"] == "fails"  # 4 of 24 GAN cells ahead
+    # flipped: the analytical model good, the baseline ahead everywhere, σ = 0 best, GAN behind the others
+    T = _table(lambda s: 0.5, lambda s: 0.2, lambda m, s, sg: 0.3,
+               lambda m, s, sg: 1.0 + sg + (0.1 if m == "GAN" else 0.0))
+    got = _verdicts(T, analytical=0.1)
+    assert got.pop("mico_id_base_ahead") == "holds"
+    assert all(v == "fails" for v in got.values()), got
+
+
+def test_an_advantage_that_never_existed_does_not_shrink():
+    """The old test held when the GANs trailed at both sizes and fell further behind (-5 % then -20 %)."""
+    T = _table(lambda s: 0.1, lambda s: 1.0 if s == 1 else 0.5, lambda m, s, sg: 0.3,
+               lambda m, s, sg: 1.05 if s == 1 else 0.6)
+    v = {v.id: v for v in gi.claims(T, {"mico": 2.0, "fetch": 2.0})}["mico_ik_advantage_shrinks"]
+    adv = gi.advantage_shrinks(T)
+    assert np.mean(adv["shrink, smallest minus largest size"]) > 0  # "shrinking" by the old reading
+    assert v.verdict == "fails" and "advantage at the smallest size fails" in v.reason
+
+
+def test_a_sigma_grid_flat_within_the_seed_spread_is_untestable():
+    jitter = {0.0: [0.05, -0.05, 0.0], 0.2: [-0.05, 0.05, 0.0], 0.4: [0.0, 0.05, -0.05]}
+    T = _table(lambda s: 0.1, lambda s: 1.0, lambda m, s, sg: 0.3,
+               lambda m, s, sg: 1.0 + 0.001 * abs(sg - 0.2) + np.array(jitter[sg]), noise=[0.0, 0.0, 0.0])
+    assert _verdicts(T)["intermediate_sigma_fetch_id"] == "untestable"
+    # a single σ, or two: no interior σ to compare with the edges
+    for sigmas in ((0.2,), (0.0, 0.4)):
+        T = _table(lambda s: 0.1, lambda s: 1.0, lambda m, s, sg: 0.3, lambda m, s, sg: 0.5 + sg, sigmas=sigmas)
+        assert _verdicts(T)["intermediate_sigma_fetch_id"] == "untestable"
+
+
+def test_a_ci_grid_decides_nothing_it_cannot():
+    """One size and one σ (as ci): the size and σ claims are untestable; one seed never holds."""
+    T = _table(lambda s: 0.1, lambda s: 1.2, lambda m, s, sg: 0.3, lambda m, s, sg: 1.0 + OFF[m],
+               sizes=(1,), sigmas=(0.2,))
+    got = _verdicts(T)
     for k in ("mico_ik_advantage_shrinks", "error_falls_with_size", "intermediate_sigma_fetch_id"):
-        assert not got[k]["holds"] and got[k]["note"].startswith("Not evaluable")
+        assert got[k] == "untestable", (k, got[k])
+    behind = _table(lambda s: 0.1, lambda s: 1.2, lambda m, s, sg: 0.3, lambda m, s, sg: 1.3, sizes=(1,), sigmas=(0.2,))
+    assert _verdicts(behind)["mico_ik_advantage_shrinks"] == "untestable"  # not failed on its Da1 half
+    one = _table(lambda s: 0.1, lambda s: 1.2, lambda m, s, sg: 0.3, lambda m, s, sg: 1.0 + OFF[m],
+                 sizes=(1,), sigmas=(0.2,), noise=[0.0])
+    got = _verdicts(one)
+    assert "holds" not in got.values() and got["mico_ik_gans_beat_base_smallest"] == "untestable"
+    assert got["analytical_worst_mico"] == "partial"  # passes on its one seed: no interval
+
+
+def test_most_runs_ahead_is_partial_and_a_slightly_lower_validation_is_no_hidden_overfitting():
+    # Fetch ID: 16 of 24 GAN cells ahead of the baseline (σ = 0.4 behind): most, not almost all
+    T = _table(lambda s: 0.285, lambda s: 1.0, lambda m, s, sg: 0.3, lambda m, s, sg: 1.1 if sg == 0.4 else 0.9)
+    got = _verdicts(T)
+    assert got["fetch_id_most_gan_runs_ahead"] == "partial"
+    # the baseline's validation RMSE is 5 % below the GANs': lower, not "much lower"
+    assert got["hidden_overfitting"] == "fails"
+    assert np.all(gi.best_val(T, "mico", "ik", ["Base"], 1) < gi.best_val(T, "mico", "ik", gi.GANS, 1))
+    T = _table(lambda s: 0.1, lambda s: 1.0, lambda m, s, sg: 0.3, lambda m, s, sg: 1.1 if sg == 0.4 else 0.9)
+    assert _verdicts(T)["hidden_overfitting"] == "holds"
+
+
+def test_base_ahead_is_tested_size_by_size_not_on_the_average():
+    # Base 5 % behind the best GAN at Da1, far ahead at Da6: ahead on the average, not at every size
+    T = _table(lambda s: 0.1, lambda s: 1.05 if s == 1 else 0.3, lambda m, s, sg: 0.3,
+               lambda m, s, sg: 1.0 if s == 1 else 0.5)
+    leads = gi.base_leads(T)
+    assert np.mean([np.mean(v) for v in leads.values()]) > 0
+    v = {v.id: v for v in gi.claims(T, {"mico": 2.0, "fetch": 2.0})}["mico_id_base_ahead"]
+    assert v.verdict == "fails" and "Da1 fails" in v.reason
 
 
 def test_table_rows_put_ours_beside_the_papers():
-    T = _table(lambda s: 0.1, lambda s: 1.0, lambda s, sg: 0.3, lambda s, sg: 0.5, sigmas=(0.0, 0.2))
+    T = _table(lambda s: 0.1, lambda s: 1.0, lambda m, s, sg: 0.3, lambda m, s, sg: 0.5, sigmas=(0.0, 0.2))
     header, rows = gi.table_rows(T, "mico")
     assert header[:4] == ["task", "Da-Dev", "BiGAN val", "BiGAN test"] and len(header) == 12
     assert len(rows) == 2 * 2 * 2
@@ -312,7 +471,8 @@ def slow_cell(item):
 
 if __name__ == "__main__":
     P = studies.resolve(gi.STUDY, "ci").replace(data_dir=sys.argv[1], progress=False, hidden=8, epochs=2,
-                                                data_unit=100, sizes=(1, 2), sigmas=(0.0, 0.4))
+                                                data_unit=100, sizes=(1, 2), sigmas=(0.0, 0.4),
+                                                main_sigma=0.0, seeds=1)
     rng = np.random.default_rng(0)
     X, Xt = rng.uniform(-1, 1, size=(500, 3)), rng.uniform(-1, 1, size=(100, 3))
     data = {("mico", "ik"): {"X_pool": X, "Y_pool": X[:, :2] ** 2, "X_test": Xt, "Y_test": Xt[:, :2] ** 2}}
@@ -362,7 +522,7 @@ def test_sweep_killed_with_sigkill_resumes_where_it_stopped(tmp_path):
 def test_rmse_vs_size_figure_names_the_analytical_model_once_in_its_legend(P_ci):
     import matplotlib.pyplot as plt
 
-    T = _table(lambda s: 0.1, lambda s: 1.0, lambda s, sg: 0.3, lambda s, sg: 0.5, sigmas=(0.0, 0.2))
+    T = _table(lambda s: 0.1, lambda s: 1.0, lambda m, s, sg: 0.3, lambda m, s, sg: 0.5, sigmas=(0.0, 0.2))
     fig = gi.plot_sizes(T, P_ci, {"mico": {"rmse": 2.0}, "fetch": {"rmse": 3.0}})
     try:
         legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]

@@ -6,7 +6,9 @@ adversarial networks" (Robotics and Autonomous Systems, doi:10.1016/j.robot.2019
 logged joint states, torques and end-effector positions (sections 4.1-4.2) train four GAN
 variants (CGAN eq. 8, LSGAN eq. 9, BiGAN eqs. 10-11, DualGAN eqs. 12-13) and a fully connected
 baseline, for the IK (end-effector position → joint angles) and the ID ((q, q̇, q̈) → τ), over
-data sizes × generator deviations σ (Tables 4 and 5), against the analytical (CAD) model.
+data sizes × generator deviations σ (Tables 4 and 5), against the analytical (CAD) model. Each
+cell is trained with several seeds (the paper trained it once), and the claims, declared in
+:data:`CLAIMS` through :mod:`studylib.claims`, are read seed by seed.
 
 Everything the notebook computes lives here, so it is tested: the data sets, the task arrays,
 the sweep (each cell an independent task through :mod:`studylib.parallel`, each finished cell
@@ -27,12 +29,14 @@ Two decisions the paper leaves open:
 
 from __future__ import annotations
 
+import fnmatch
 import hashlib
 import time
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from .. import claims as C
 from .. import metrics, parallel
 from ..cache import Cache, code_digest
 from ..dataset import Dataset
@@ -67,6 +71,9 @@ class Params(StudyParams):
     data_unit: int = bounded(10, 10_000_000)        # samples of "Da1" (paper: 10,000)
     sizes: tuple[int, ...] = bounded(1, 1000)       # data sizes in units, "Da#" (paper: 1..6)
     sigmas: tuple[float, ...] = bounded(0, 10)      # generator deviations σ, standardised units (paper: 0, .2, .4, .6)
+    main_sigma: float = bounded(0, 10)              # the σ of every GAN cell outside sigma_sweep (one of sigmas)
+    sigma_sweep: tuple[str, ...]                    # "robot/task/method" patterns (fnmatch) run at every σ of sigmas
+    seeds: int = bounded(1, 1000)                   # seeds per cell: seed, seed + 1, ... (the paper: one run a cell)
     val_fraction: float = bounded(0, 1, lo_open=True, hi_open=True)  # paper: 0.2
     # networks (section 4.3, Table 3)
     hidden: int = bounded(1, 100_000)               # units per hidden layer (paper: 256)
@@ -80,6 +87,17 @@ class Params(StudyParams):
     tune_evals: int = bounded(0, 100_000)           # Hyperopt TPE trials per task over Table 3's space; 0: its final choices
 
     def check(self):
+        if not self.sizes or not self.sigmas:
+            raise ParameterError(f"parameters 'sizes' {self.sizes} and 'sigmas' {self.sigmas} must not be empty")
+        if self.main_sigma not in self.sigmas:
+            raise ParameterError(f"parameter 'main_sigma' {self.main_sigma:g} must be one of 'sigmas' {self.sigmas}")
+        combos = [f"{r}/{t}/{m}" for r in ROBOTS for t in TASKS for m in GANS]
+        for pattern in self.sigma_sweep:
+            if not fnmatch.filter(combos, pattern):
+                raise ParameterError(f"parameter 'sigma_sweep': {pattern!r} matches no robot/task/method "
+                                     f"(e.g. 'fetch/id/GAN', 'mico/*/*', '*')")
+        if self.seed + self.seeds - 1 > 2**32 - 1:
+            raise ParameterError("parameters 'seed' + 'seeds' - 1 must stay below 2**32")
         for robot in ROBOTS:
             n_traj, n = getattr(self, f"{robot}_trajectories"), getattr(self, f"{robot}_samples")
             pool = (n_traj - 1) * n
@@ -95,23 +113,16 @@ class Params(StudyParams):
 
 PROFILES = {
     "ci": dict(mico_trajectories=2, mico_waypoints=6, mico_samples=240, fetch_trajectories=2, fetch_waypoints=4,
-               fetch_samples=240, trim_s=2.0, data_unit=200, sizes=(1,), sigmas=(0.2,), hidden=16,
-               layers_ik=2, layers_id=2, epochs=3, batch_size=64, critic_steps=1, progress=False),
+               fetch_samples=240, trim_s=2.0, data_unit=200, sizes=(1,), sigmas=(0.2,), main_sigma=0.2,
+               sigma_sweep=("*",), seeds=2, hidden=16, layers_ik=2, layers_id=2, epochs=3, batch_size=64,
+               critic_steps=1, progress=False),
+    # the whole grid, every cell with 3 seeds (the paper trained each cell once; 3 seeds give each
+    # verdict its interval)
     "paper": dict(mico_trajectories=6, mico_waypoints=100, mico_samples=12_000, fetch_trajectories=2,
                   fetch_waypoints=600, fetch_samples=60_000, data_unit=10_000, sizes=(1, 2, 3, 4, 5, 6),
-                  sigmas=(0.0, 0.2, 0.4, 0.6), hidden=256, layers_ik=3, layers_id=5, epochs=100, critic_steps=5,
-                  tune_evals=30),
+                  sigmas=(0.0, 0.2, 0.4, 0.6), main_sigma=0.2, sigma_sweep=("*",), seeds=3, hidden=256,
+                  layers_ik=3, layers_id=5, epochs=100, critic_steps=5, tune_evals=30),
 }
-
-STUDY = Study(
-    name=NAME,
-    title="GANs for the inverse kinematics and dynamics of a MICO and a Fetch arm",
-    citation="Learning inverse kinematics and dynamics of a robotic manipulator using generative "
-             "adversarial networks, Robotics and Autonomous Systems (doi:10.1016/j.robot.2019.103386); "
-             "shared/seeds/05_gan_inverse_kinematics_dynamics.txt",
-    params=Params,
-    profiles=PROFILES,
-)
 
 
 # -- data (sections 4.1-4.2, Figs. 8 and 10) ------------------------------------------------------
@@ -242,18 +253,36 @@ def net_config(P: Params, tuned: dict | None = None) -> dict:
     return net
 
 
+def sweep_seeds(P: Params) -> tuple[int, ...]:
+    """The seeds every cell is trained with: ``seed``, ``seed + 1``, ... (``seeds`` of them). A
+    cell's seed draws its data size's split of the pool and initialises its networks."""
+    return tuple(int(P.seed) + k for k in range(int(P.seeds)))
+
+
+def cell_sigmas(P: Params, robot: str, task: str, method: str) -> tuple:
+    """The σ a method runs at: the whole ``sigmas`` grid where ``sigma_sweep`` names the
+    robot/task/method, else ``main_sigma`` alone; the baseline has none (None)."""
+    if method == BASE:
+        return (None,)
+    if any(fnmatch.fnmatchcase(f"{robot}/{task}/{method}", pat) for pat in P.sigma_sweep):
+        return tuple(float(s) for s in P.sigmas)
+    return (float(P.main_sigma),)
+
+
 def grid(P: Params, robots=ROBOTS, tasks=TASKS, methods=None) -> list[dict]:
-    """Every cell of the sweep: robot × task × method × size × σ, the baseline once per size
-    (σ None). Larger sizes first, so the long cells start early."""
+    """Every cell of the sweep: robot × task × method × size × σ (:func:`cell_sigmas`; the
+    baseline once per size, σ None) × seed (:func:`sweep_seeds`). Larger sizes first, so the
+    long cells start early."""
     methods = tuple(METHODS) if methods is None else tuple(methods)
     cells = []
     for size in sorted(P.sizes, reverse=True):
         for robot in robots:
             for task in tasks:
                 for m in methods:
-                    for sigma in ((None,) if m == BASE else P.sigmas):
-                        cells.append(dict(robot=robot, task=task, method=m, size=int(size),
-                                          sigma=None if sigma is None else float(sigma)))
+                    for sigma in cell_sigmas(P, robot, task, m):
+                        for seed in sweep_seeds(P):
+                            cells.append(dict(robot=robot, task=task, method=m, size=int(size),
+                                              sigma=None if sigma is None else float(sigma), seed=seed))
     return cells
 
 
@@ -326,7 +355,11 @@ def cell_code_digest() -> str:
 
 
 def _cell_key(cell: dict, net: dict, split: dict, digest: str, fn) -> dict:
+    """The cache key of a cell. Its seed enters through ``split`` (whose seed draws the split and
+    initialises the networks), so a cell of the first seed keeps the key it had when every cell
+    was trained once with ``P.seed``."""
     net = {**{k: v for k, v in net.items() if k not in TASKS}, "arch": net[cell["task"]]}  # its own task's
+    cell = {k: v for k, v in cell.items() if k != "seed"}
     return {"cell": cell, "net": net, "split": split, "data": digest,
             "fn": f"{getattr(fn, '__module__', '')}.{getattr(fn, '__qualname__', repr(fn))}"}
 
@@ -341,18 +374,20 @@ def run_sweep(cells: list[dict], data: dict, P: Params, cell_fn=run_cell, jobs: 
     file: workers need the same file system, as for any studylib cluster). ``jobs``/``scheduler``:
     as :func:`parallel.executor` (default ``STUDYLIB_SCHEDULER``, else a local cluster of
     ``STUDYLIB_JOBS`` or all cores; 1 = in-process). A cell's key is its parameters, the
-    networks', the split, the digest of its data and ``cell_fn``'s name, and
-    :func:`cell_code_digest`."""
+    networks', the split and its seed (the cell's ``seed``, else ``P.seed``), the digest of its
+    data and ``cell_fn``'s name, and :func:`cell_code_digest`."""
     cache = cache or Cache(P.data_dir or None)
     ns, code = f"{NAME}/cells", cell_code_digest()
     net = net or net_config(P)
-    split = {"data_unit": P.data_unit, "val_fraction": P.val_fraction, "seed": P.seed}
+    splits = [{"data_unit": P.data_unit, "val_fraction": P.val_fraction, "seed": int(c.get("seed", P.seed))}
+              for c in cells]  # a cell without a seed (the Table 3 search) takes P.seed
     files, digests = {}, {}
     for k, pool in data.items():
         digests[k] = data_digest(pool)
         cache.get_or_make(f"{NAME}/pools", {"data": digests[k]}, lambda pool=pool: pool)
         files[k] = str(cache.paths(f"{NAME}/pools", {"data": digests[k]})[0])
-    keys = [dict(_cell_key(c, net, split, digests[(c["robot"], c["task"])], cell_fn), code=code) for c in cells]
+    keys = [dict(_cell_key(c, net, sp, digests[(c["robot"], c["task"])], cell_fn), code=code)
+            for c, sp in zip(cells, splits)]
     results: list = [None] * len(cells)
     todo = []
     for i, key in enumerate(keys):
@@ -362,7 +397,7 @@ def run_sweep(cells: list[dict], data: dict, P: Params, cell_fn=run_cell, jobs: 
         else:
             results[i] = _from_arrays(hit)
     if todo:
-        items = [{"cell": cells[i], "net": net, "seed": P.seed, "split": split,
+        items = [{"cell": cells[i], "net": net, "seed": splits[i]["seed"], "split": splits[i],
                   "pool": files[(cells[i]["robot"], cells[i]["task"])]} for i in todo]
 
         def done(j, result):
@@ -438,19 +473,34 @@ def _from_arrays(arrays: dict) -> dict:
 
 
 def sweep_table(cells: list[dict], results: list[dict]) -> dict:
-    """Our Tables 4/5 in the shape of :func:`paper_results`:
-    {robot: {task: {method: {(size, sigma): (val_rmse, test_rmse)}}}} (Base at sigma None)."""
-    out: dict = {}
+    """Our Tables 4/5 in the shape of :func:`paper_results`, one value per seed:
+    {robot: {task: {method: {(size, sigma): (val_rmse, test_rmse)}}}} (Base at sigma None), each
+    RMSE an array over the seeds in ascending order; every entry must have the same seeds."""
+    by: dict = {}
     for c, r in zip(cells, results):
-        out.setdefault(c["robot"], {}).setdefault(c["task"], {}).setdefault(c["method"], {})[
-            (c["size"], c["sigma"])] = (r["val_rmse"], r["test_rmse"])
+        key = (c["robot"], c["task"], c["method"], c["size"], c["sigma"])
+        by.setdefault(key, {})[int(c.get("seed", 0))] = (r["val_rmse"], r["test_rmse"])
+    seed_sets = {tuple(sorted(v)) for v in by.values()}
+    if len(seed_sets) > 1:
+        raise ValueError(f"the cells do not all have the same seeds: {sorted(seed_sets)}")
+    out: dict = {}
+    for (robot, task, m, size, sigma), runs in by.items():
+        order = sorted(runs)
+        out.setdefault(robot, {}).setdefault(task, {}).setdefault(m, {})[(size, sigma)] = (
+            np.array([runs[k][0] for k in order]), np.array([runs[k][1] for k in order]))
     return out
 
 
 def table_metrics(table: dict) -> dict:
-    """The table as plain nested dicts for results.json: method → "Da{size}-s{σ}" → [val, test]."""
-    return {robot: {task: {m: {_label(k): list(v) for k, v in cells.items()} for m, cells in methods.items()}
+    """The table as plain nested dicts for results.json: method → "Da{size}-s{σ}" →
+    {"val": [one per seed], "test": [one per seed]}."""
+    return {robot: {task: {m: {_label(k): {"val": _seed_list(v[0]), "test": _seed_list(v[1])}
+                               for k, v in cells.items()} for m, cells in methods.items()}
                     for task, methods in tasks.items()} for robot, tasks in table.items()}
+
+
+def _seed_list(v) -> list:
+    return [float(x) for x in np.atleast_1d(v)]
 
 
 def _label(key) -> str:
@@ -589,224 +639,341 @@ def paper_results() -> dict:
 
 
 # -- the scorecard ------------------------------------------------------------------------------
-# Thresholds that decide "holds", fixed before any sweep ran (the same functions score the
-# paper's own tables: the paper_value of each claim).
-MOST = 0.5          # "most": more than this fraction
-FALLING = 0.75      # test error falls with data size in at least this fraction of (robot, task, method)
-SIMILAR = 0.10      # "similar": within 10 %
-ALL_SIMILAR = 0.25  # "all similar" at the largest size: worst best / best best ≤ 1.25
+# The quantities of the claims. Each function reads a table of the shape of sweep_table (an
+# array of one RMSE per seed in every cell) or of paper_results (one number a cell: the paper's
+# Tables 4/5, from which each claim's paper_value is computed by the same function). "Best" is
+# the lowest test RMSE over the cells named (over σ, and over sizes unless one is given), read
+# per seed, as the paper reads its own tables (the bold entries). Numbers behind the thresholds,
+# all fixed before any run (the paper's words they come from are quoted at each claim below):
+SIMILAR = 0.10      # "similar" for one pair: within 10 % (section 4.3: Fetch IK, 0.91 vs 0.89 is "similar")
+ALL_SIMILAR = 0.25  # "all ... similar": the five methods' bests within 25 % (section 4.3 calls 12.5 % on the
+                    # MICO IK at Da6 and 19 % on the Fetch IK, 0.89 to 1.06, "similar")
+MOST = 0.5          # "most": more than half
+ALMOST_ALL = 0.9    # "almost all trials" (section 4.3, Fetch ID), read as nine in ten
+FALLING = 0.75      # beyond the paper: the error falls with the data for at least 3 in 4 (robot, task, method)
 
 
-def _sizes(T, robot, task):
+def _v(x) -> np.ndarray:
+    return np.atleast_1d(np.asarray(x, dtype=float))
+
+
+def _sizes(T, robot, task) -> list:
     return sorted({k[0] for k in T[robot][task][BASE]})
 
 
-def _sigmas(T, robot, task):
+def _sigmas(T, robot, task) -> list:
     return sorted({k[1] for m in GANS for k in T[robot][task].get(m, {})})
 
 
-def best_test(T, robot, task, methods, size=None) -> float:
-    """The lowest test RMSE of ``methods`` (over σ, and over sizes unless ``size``)."""
-    vals = [v[1] for m in methods for k, v in T[robot][task].get(m, {}).items() if size is None or k[0] == size]
-    return float(min(vals)) if vals else float("nan")
+def best_rmse(T, robot, task, methods, size=None, part: int = 1) -> np.ndarray | None:
+    """Per seed, the lowest RMSE (``part`` 0: validation, 1: test) of ``methods`` over their
+    cells (over σ, and over sizes unless ``size``); None when the table has no such cell."""
+    vals = [_v(v[part]) for m in methods for k, v in T[robot][task].get(m, {}).items()
+            if size is None or k[0] == size]
+    return np.min(np.vstack(vals), axis=0) if vals else None
 
 
-def best_val(T, robot, task, methods, size=None) -> float:
-    vals = [v[0] for m in methods for k, v in T[robot][task].get(m, {}).items() if size is None or k[0] == size]
-    return float(min(vals)) if vals else float("nan")
+def best_test(T, robot, task, methods, size=None) -> np.ndarray | None:
+    return best_rmse(T, robot, task, methods, size, 1)
 
 
-def analytical_worst(T, robot, analytical: float) -> tuple[list, bool]:
-    """[analytical, the worst method's best test RMSE]: the model is worst if above it."""
-    worst = max(best_test(T, robot, "id", [m]) for m in (*GANS, BASE))
-    return [analytical, worst], analytical > worst
+def best_val(T, robot, task, methods, size=None) -> np.ndarray | None:
+    return best_rmse(T, robot, task, methods, size, 0)
 
 
-def gans_beat_base_smallest(T, robot="mico", task="ik") -> tuple[list, bool]:
-    s = _sizes(T, robot, task)[0]
-    g, b = best_test(T, robot, task, GANS, s), best_test(T, robot, task, [BASE], s)
-    return [g, b], g < b
+def _methods(T, robot, task) -> list:
+    return [m for m in (*GANS, BASE) if T[robot][task].get(m)]
 
 
-def advantage(T, robot, task, size) -> float:
-    """(Base − best GAN) / Base test RMSE at ``size``: > 0 when a GAN is ahead."""
-    b = best_test(T, robot, task, [BASE], size)
-    return (b - best_test(T, robot, task, GANS, size)) / b
+def analytical_ratios(T, robot, analytical: float) -> dict:
+    """{method: its best ID test RMSE / the analytical model's}: below 1 where the method is better."""
+    return {m: best_test(T, robot, "id", [m]) / float(analytical) for m in _methods(T, robot, "id")}
 
 
-def advantage_shrinks(T, robot="mico", task="ik") -> tuple[list, bool | None]:
+def smallest_size_bests(T, robot="mico", task="ik") -> dict:
+    """{method: its best test RMSE at the smallest data size}."""
+    s0 = _sizes(T, robot, task)[0]
+    return {m: best_test(T, robot, task, [m], s0) for m in _methods(T, robot, task)}
+
+
+def advantage(T, robot, task, size, method="GAN") -> np.ndarray | None:
+    """(Base − ``method``) / Base test RMSE at ``size``, per seed: > 0 where the GAN is ahead."""
+    b, g = best_test(T, robot, task, [BASE], size), best_test(T, robot, task, [method], size)
+    return None if g is None else (b - g) / b
+
+
+def advantage_shrinks(T, robot="mico", task="ik") -> dict:
+    """The GAN's advantage over the baseline at the smallest size, and how much of it is gone at
+    the largest. With a single size both are None: a claim about a change with the data size
+    cannot be decided on one size (it is untestable, not failed on its first half)."""
     s = _sizes(T, robot, task)
     if len(s) < 2:
-        return [], None
+        return {"advantage at the smallest size": None, "shrink, smallest minus largest size": None}
     a0, a1 = advantage(T, robot, task, s[0]), advantage(T, robot, task, s[-1])
-    return [a0, a1], a1 < a0
+    return {"advantage at the smallest size": a0,
+            "shrink, smallest minus largest size": None if a0 is None or a1 is None else a0 - a1}
 
 
-def base_ahead(T, robot="mico", task="id") -> tuple[list, bool]:
-    """Fraction of sizes at which the baseline's test RMSE is below every GAN's."""
-    s = _sizes(T, robot, task)
-    ahead = [best_test(T, robot, task, [BASE], k) < best_test(T, robot, task, GANS, k) for k in s]
-    return [float(np.mean(ahead)), best_test(T, robot, task, [BASE]), best_test(T, robot, task, GANS)], \
-        float(np.mean(ahead)) > MOST
+def spread_at_largest(T, robot="mico", task="ik") -> np.ndarray:
+    """Per seed, the highest over the lowest of the methods' best test RMSEs at the largest size, − 1."""
+    s = _sizes(T, robot, task)[-1]
+    vals = np.vstack([best_test(T, robot, task, [m], s) for m in _methods(T, robot, task)])
+    return vals.max(axis=0) / vals.min(axis=0) - 1
 
 
-def gan_runs_ahead(T, robot="fetch", task="id") -> tuple[list, bool]:
-    """Fraction of GAN cells whose test RMSE is below the baseline's at the same size."""
-    base = {k[0]: v[1] for k, v in T[robot][task][BASE].items()}
-    wins = [v[1] < base[k[0]] for m in GANS for k, v in T[robot][task].get(m, {}).items()]
-    frac = float(np.mean(wins)) if wins else float("nan")
-    return [frac, len(wins)], frac > MOST
+def base_leads(T, robot="mico", task="id") -> dict:
+    """{"Da#": (best GAN − Base) / Base test RMSE at that size}: > 0 where the baseline is ahead of every GAN."""
+    out = {}
+    for s in _sizes(T, robot, task):
+        b, g = best_test(T, robot, task, [BASE], s), best_test(T, robot, task, GANS, s)
+        out[f"Da{s}"] = None if g is None else (g - b) / b
+    return out
 
 
-def hidden_overfitting(T) -> tuple[list, bool]:
-    """Fraction of (robot, task, size) groups where the baseline has the lowest validation RMSE
-    of all methods while its test RMSE is no better than the best GAN's by more than SIMILAR."""
+def gan_vs_base(T, robot="fetch", task="ik") -> np.ndarray:
+    """The best GAN's test RMSE relative to the baseline's best, − 1 (both over the whole table)."""
+    return best_test(T, robot, task, GANS) / best_test(T, robot, task, [BASE]) - 1
+
+
+def gan_runs_ahead(T, robot="fetch", task="id") -> np.ndarray | None:
+    """Per seed, the fraction of GAN cells (method × σ × size) whose test RMSE is below the
+    baseline's at the same size (and seed)."""
+    base = {k[0]: _v(v[1]) for k, v in T[robot][task][BASE].items()}
+    wins = [_v(v[1]) < base[k[0]] for m in GANS for k, v in T[robot][task].get(m, {}).items()]
+    return np.mean(np.vstack(wins), axis=0) if wins else None
+
+
+def hidden_overfitting(T) -> np.ndarray:
+    """Per seed, the fraction of (robot, task, size) groups where the baseline's validation RMSE
+    is much lower than the best GAN's (below it by more than SIMILAR) while its test RMSE is
+    similar or worse (not below the best GAN's by more than SIMILAR)."""
     hits = []
     for robot in T:
         for task in T[robot]:
             for s in _sizes(T, robot, task):
                 bv, bt = best_val(T, robot, task, [BASE], s), best_test(T, robot, task, [BASE], s)
                 gv, gt = best_val(T, robot, task, GANS, s), best_test(T, robot, task, GANS, s)
-                hits.append(bool(bv < gv and bt >= (1 - SIMILAR) * gt))
-    frac = float(np.mean(hits))
-    return [frac, len(hits)], frac > MOST
+                if gv is not None:
+                    hits.append((bv < (1 - SIMILAR) * gv) & (bt >= (1 - SIMILAR) * gt))
+    return np.mean(np.vstack(hits), axis=0)
 
 
-def error_falls(T) -> tuple[list, bool | None]:
-    """Fraction of (robot, task, method) whose best test RMSE at the largest size is below that at
-    the smallest."""
+def error_falls(T) -> np.ndarray | None:
+    """Per seed, the fraction of (robot, task, method) whose best test RMSE at the largest size is
+    below that at the smallest; None when a task has a single size."""
     falls = []
     for robot in T:
         for task in T[robot]:
             s = _sizes(T, robot, task)
             if len(s) < 2:
-                return [], None
-            for m in (*GANS, BASE):
-                if T[robot][task].get(m):
-                    falls.append(best_test(T, robot, task, [m], s[-1]) < best_test(T, robot, task, [m], s[0]))
-    frac = float(np.mean(falls))
-    return [frac, len(falls)], frac >= FALLING
+                return None
+            for m in _methods(T, robot, task):
+                falls.append(best_test(T, robot, task, [m], s[-1]) < best_test(T, robot, task, [m], s[0]))
+    return np.mean(np.vstack(falls), axis=0)
 
 
 def sigma_curve(T, robot, task, method) -> dict:
-    """σ → the method's test RMSE averaged over the sizes."""
+    """σ → the method's test RMSE averaged over the sizes and the seeds."""
     cells = T[robot][task].get(method, {})
-    return {sg: float(np.mean([v[1] for k, v in cells.items() if k[1] == sg])) for sg in _sigmas(T, robot, task)}
+    return {sg: float(np.mean([np.mean(_v(v[1])) for k, v in cells.items() if k[1] == sg]))
+            for sg in _sigmas(T, robot, task) if any(k[1] == sg for k in cells)}
 
 
-def intermediate_sigma(T, robot="fetch", task="id") -> tuple[list, bool | None]:
-    """Fraction of GAN methods whose best σ (test RMSE averaged over sizes) is neither the
-    smallest nor the largest σ of the grid."""
-    sig = _sigmas(T, robot, task)
-    if len(sig) < 3:
-        return [], None
-    best = [min(sigma_curve(T, robot, task, m).items(), key=lambda kv: kv[1])[0] for m in GANS
-            if T[robot][task].get(m)]
-    inside = [sig[0] < b < sig[-1] for b in best]
-    return [float(np.mean(inside)), best], float(np.mean(inside)) > MOST
+def sigma_choice(T, robot="fetch", task="id") -> tuple[dict, dict]:
+    """The σ grid of the GANs that ran at every σ of it and every size: per seed, the geometric
+    mean of their test RMSEs (over those methods and the sizes) at the smallest σ, the largest
+    σ and the interior σ with the lowest seed mean. ({} with fewer than three σ or no such
+    GAN.) Also {methods, sigmas, interior, best σ of each such method}."""
+    sig, sizes = _sigmas(T, robot, task), _sizes(T, robot, task)
+    methods = [m for m in GANS if all((s, sg) in T[robot][task].get(m, {}) for s in sizes for sg in sig)]
+    info = {"methods": methods, "sigmas": sig, "interior": None,
+            "best": {m: min(sigma_curve(T, robot, task, m).items(), key=lambda kv: kv[1])[0] for m in methods}}
+    if len(sig) < 3 or not methods:
+        return {}, info
+    curve = {sg: np.exp(np.mean(np.vstack([np.log(_v(T[robot][task][m][(s, sg)][1]))
+                                           for m in methods for s in sizes]), axis=0)) for sg in sig}
+    info["interior"] = min(sig[1:-1], key=lambda sg: float(np.mean(curve[sg])))
+    return {"interior": curve[info["interior"]], "smallest σ": curve[sig[0]], "largest σ": curve[sig[-1]]}, info
 
 
-def similar_to_base(T, robot="fetch", task="ik") -> tuple[list, bool]:
-    g, b = best_test(T, robot, task, GANS), best_test(T, robot, task, [BASE])
-    return [g, b], abs(g - b) <= SIMILAR * b
+# -- the claims (section 4.3 unless said), declared before any run ---------------------------------
+def _paper_value(x):
+    """A quantity of the paper's tables (one number a cell) as a plain value for paper_value."""
+    if isinstance(x, dict):
+        return [_paper_value(v) for v in x.values()]
+    return None if x is None else float(f"{float(_v(x)[0]):.4g}")
 
 
-def all_similar_at_largest(T, robot="mico", task="ik") -> tuple[list, bool]:
-    s = _sizes(T, robot, task)[-1]
-    vals = [best_test(T, robot, task, [m], s) for m in (*GANS, BASE)]
-    return [min(vals), max(vals)], max(vals) <= (1 + ALL_SIMILAR) * min(vals)
+_PAPER = paper_results()
+_ORDER = "BiGAN, DualGAN, GAN, LSGAN, Base"
+
+CLAIMS = (
+    # "For ID, the analytical model, which uses the mass properties estimated from CAD, performed the
+    # worst with an RMSE of 0.4082 Nm"; Fetch: "The analytical model achieved an RMSE of 40.00" against
+    # bests of 12.67-13.21. Tested method by method (each one's best below the analytical model).
+    *(C.Every(f"analytical_worst_{robot}",
+              f"{robot.upper() if robot == 'mico' else 'Fetch'} ID: the analytical (CAD) model is worse than each "
+              f"method: every method's best test RMSE over the analytical model's is below 1 ({_ORDER})",
+              paper_value=_paper_value(analytical_ratios(_PAPER, robot, PAPER_ANALYTICAL[robot])),
+              op="<", threshold=1.0) for robot in ROBOTS),
+    # "In solving the IK task of the MICO robotic manipulator, the proposed method, GANs, achieved the
+    # best performance when using the dataset in the least size" (GANs = the CGAN column, bold at Da1).
+    C.Choice("mico_ik_gans_beat_base_smallest",
+             "MICO IK: at the smallest data size the GAN (CGAN, eq. 8) has the lowest test RMSE of the five "
+             "methods, the baseline included",
+             paper_value="GAN", expected="GAN", better="lower"),
+    # "As the size of the dataset used for training increases, this advantage becomes smaller": an
+    # advantage at the smallest size, and less of it at the largest.
+    C.Every("mico_ik_advantage_shrinks",
+            "MICO IK: the GAN's advantage over the baseline ((Base − GAN) / Base test RMSE) is positive at "
+            "the smallest size and smaller at the largest",
+            paper_value=_paper_value(advantage_shrinks(_PAPER)), op=">", threshold=0.0),
+    # "All the proposed methods and the baseline achieved similar performance when using the whole dataset"
+    C.Threshold("mico_ik_all_similar_at_full",
+                f"MICO IK: with the most data all five methods are similar: the highest best test RMSE is at "
+                f"most {ALL_SIMILAR:.0%} above the lowest",
+                paper_value=_paper_value(spread_at_largest(_PAPER)), op="<=", threshold=ALL_SIMILAR),
+    # "In solving the ID task of the MICO robotic manipulator, the baseline methods slightly outperformed
+    # all the proposed methods" (Table 4: at every size).
+    C.Every("mico_id_base_ahead",
+            "MICO ID: at every data size the baseline's test RMSE is below every GAN's ((best GAN − Base) / "
+            "Base above 0)",
+            paper_value=_paper_value(base_leads(_PAPER)), op=">", threshold=0.0),
+    # "In solving the IK task of the Fetch robotic manipulator, the proposed methods achieved similar
+    # performance as the baseline. DualGANs ... 0.91 while the baseline methods gained the least loss of 0.89"
+    C.Band("fetch_ik_similar",
+           f"Fetch IK: the best GAN is similar to the baseline (best test RMSEs within {SIMILAR:.0%}: the "
+           f"ratio − 1 in ±{SIMILAR:.0%})",
+           paper_value=_paper_value(gan_vs_base(_PAPER)), lo=-SIMILAR, hi=SIMILAR),
+    # "In solving the ID task of the Fetch robotic manipulator, almost all trials of the proposed methods
+    # performed better in the test evaluation than the baseline method" (its own Table 5: 61 of 96).
+    C.Threshold("fetch_id_most_gan_runs_ahead",
+                f"Fetch ID: almost all GAN runs (at least {ALMOST_ALL:.0%} of the method × σ × size cells) have a "
+                f"lower test RMSE than the baseline at the same size; most (over {MOST:.0%}) is partial",
+                paper_value=_paper_value(gan_runs_ahead(_PAPER)), op=">=", threshold=ALMOST_ALL, direction=MOST),
+    # "the baseline method has a much lower loss in the validation dataset than the proposed methods even
+    # if it performs similarly or worse in the test dataset. This 'hidden' overfitting ..."
+    C.Threshold("hidden_overfitting",
+                f"'Hidden overfitting': in most (robot, task, size) groups the baseline's validation RMSE is much "
+                f"lower than the best GAN's (by more than {SIMILAR:.0%}) while its test RMSE is similar or worse "
+                f"(not lower by more than {SIMILAR:.0%})",
+                paper_value=_paper_value(hidden_overfitting(_PAPER)), op=">", threshold=MOST),
+    # not said in words by the paper (its tables show it): a check of the sweep itself
+    C.Threshold("error_falls_with_size",
+                f"Beyond the paper: the best test RMSE at the largest size is below that at the smallest for at "
+                f"least {FALLING:.0%} of (robot, task, method)",
+                beyond=True, op=">=", threshold=FALLING),
+    # "in the ID task of the Fetch robotic manipulator, a 'suitable' standard deviation gained the best
+    # performance compared to the same methods with either too large or too small standard deviation"
+    C.Choice("intermediate_sigma_fetch_id",
+             "Fetch ID: an interior σ of the grid gives the GANs a lower test RMSE than both the smallest and "
+             "the largest σ (geometric mean over the GANs run at every σ and over the sizes), beyond the seed "
+             "spread",
+             paper_value="smallest σ", expected="interior", better="lower"),
+)
+_C = {c.id: c for c in CLAIMS}
 
 
-def _r(v):
-    if isinstance(v, float):
-        return round(v, 4)
-    if isinstance(v, (list, tuple)):
-        return [_r(x) for x in v]
-    return v
+def _seeded(x):
+    """An engine quantity: one value per seed (a list), a dict of them, or None."""
+    if isinstance(x, dict):
+        return {k: _seeded(v) for k, v in x.items()}
+    return None if x is None else [float(v) for v in _v(x)]
 
 
-def claims(T: dict, analytical: dict, paper: dict | None = None) -> list[dict]:
-    """The scorecard: each claim scored on our table ``T`` and, for its paper_value, on the paper's
-    own Tables 4/5 by the same function. ``analytical``: {robot: ID RMSE of the CAD model}."""
-    paper = paper or paper_results()
+def _means(d: dict, fmt="{:.4g}") -> str:
+    return ", ".join(f"{k} {fmt.format(float(np.mean(v)))}" for k, v in d.items() if v is not None)
+
+
+def claims(T: dict, analytical: dict) -> list:
+    """The verdicts of :data:`CLAIMS` on our table ``T`` (:func:`sweep_table`: one RMSE per seed
+    in each cell, so every quantity is per seed and the engine gives its interval);
+    ``analytical``: {robot: the CAD model's ID test RMSE} (deterministic: one test trajectory)."""
+    n = len(_v(next(iter(T["mico"]["ik"][BASE].values()))[1]))
+    seeds = f"{n} seed{'s' if n != 1 else ''}"
     out = []
-
-    def add(id, claim, fn, *args, note_fn=None, paper_args=None, ours_args=None):
-        p_val, p_holds = fn(paper, *(paper_args or args))
-        o_val, o_holds = fn(T, *(ours_args or args))
-        if o_holds is None:
-            out.append(dict(id=id, claim=claim, paper_value=_r(p_val), ours=[], holds=False,
-                            note="Not evaluable: this profile's grid has too few sizes or σ values."))
-            return
-        note = note_fn(o_val, o_holds, p_val) if note_fn else ""
-        out.append(dict(id=id, claim=claim, paper_value=_r(p_val), ours=_r(o_val), holds=bool(o_holds), note=note))
-
     for robot in ROBOTS:
-        unit = "N·m" if robot == "mico" else "N·m and N (torso)"
-        p_val, _ = analytical_worst(paper, robot, PAPER_ANALYTICAL[robot])
-        o_val, o_holds = analytical_worst(T, robot, analytical[robot])
-        out.append(dict(
-            id=f"analytical_worst_{robot}",
-            claim=f"{robot.upper()} ID: the analytical (CAD) model has a higher test RMSE than every method's best",
-            paper_value=_r(p_val), ours=_r(o_val), holds=bool(o_holds),
-            note=f"Values: [analytical, the worst method's best] test RMSE in {unit}; the analytical model is "
-                 f"{o_val[0] / o_val[1]:.2f}× it (the paper's {p_val[0] / p_val[1]:.2f}×)."))
-    add("mico_ik_gans_beat_base_smallest",
-        "MICO IK: at the smallest data size a GAN has a lower test RMSE than the baseline",
-        gans_beat_base_smallest, "mico", "ik",
-        note_fn=lambda v, h, p: "Values: [best GAN, Base] test RMSE (rad) at the smallest size.")
-    add("mico_ik_advantage_shrinks",
-        "MICO IK: the GANs' advantage over the baseline shrinks as the data grow",
-        advantage_shrinks, "mico", "ik",
-        note_fn=lambda v, h, p: "Values: (Base − best GAN) / Base test RMSE at the smallest and the largest size."
-        + (" Here the GANs trail the baseline at both sizes and their deficit shrinks as the data grow."
-           if v[0] < 0 and v[1] < 0 and v[1] > v[0] else ""))
-    add("mico_ik_all_similar_at_full",
-        f"MICO IK: with the most data all methods are similar (best test RMSEs within {ALL_SIMILAR:.0%})",
-        all_similar_at_largest, "mico", "ik",
-        note_fn=lambda v, h, p: "Values: [lowest, highest] of the methods' best test RMSE (rad) at the largest size"
-        f" (spread {v[1] / v[0] - 1:.0%}; the paper's {p[1] / p[0] - 1:.0%}).")
-    add("mico_id_base_ahead",
-        "MICO ID: the baseline is ahead of every GAN on test at most data sizes",
-        base_ahead, "mico", "id",
-        note_fn=lambda v, h, p: "Values: [fraction of sizes, Base best, best GAN] (N·m).")
-    add("fetch_ik_similar",
-        f"Fetch IK: the best GAN is similar to the baseline (test RMSE within {SIMILAR:.0%})",
-        similar_to_base, "fetch", "ik",
-        note_fn=lambda v, h, p: "Values: [best GAN, Base best] test RMSE (rad and m, pooled).")
-    add("fetch_id_most_gan_runs_ahead",
-        "Fetch ID: most GAN runs have a lower test RMSE than the baseline at the same data size",
-        gan_runs_ahead, "fetch", "id",
-        note_fn=lambda v, h, p: "Values: [fraction of GAN cells ahead, number of GAN cells]. Best test RMSE: GANs "
-        f"{best_test(T, 'fetch', 'id', GANS):.4g}, Base {best_test(T, 'fetch', 'id', [BASE]):.4g} "
-        f"(paper {best_test(paper, 'fetch', 'id', GANS):.4g}, {best_test(paper, 'fetch', 'id', [BASE]):.4g}).")
-    add("hidden_overfitting",
-        f"'Hidden overfitting': the baseline has the lowest validation RMSE while its test RMSE is not "
-        f"better than the best GAN's by more than {SIMILAR:.0%}, in most (robot, task, size) groups",
-        hidden_overfitting,
-        note_fn=lambda v, h, p: "Values: [fraction of groups, number of groups].")
-    add("error_falls_with_size",
-        f"Test error falls with data size (largest vs smallest size) for at least {FALLING:.0%} of "
-        "(robot, task, method)",
-        error_falls,
-        note_fn=lambda v, h, p: "Values: [fraction, number of (robot, task, method)].")
-    add("intermediate_sigma_fetch_id",
-        "Fetch ID: an intermediate σ is best (neither the smallest nor the largest of the grid) for most GANs",
-        intermediate_sigma, "fetch", "id",
-        note_fn=lambda v, h, p: "Values: [fraction of GAN methods, each one's best σ] (test RMSE averaged over "
-                                "sizes). The paper's own Table 5 meets it only half-way: best σ "
-                                + ", ".join(f"{m} {b:g}" for m, b in zip(GANS, p[1])) + ".")
+        unit = "N·m" if robot == "mico" else "N·m and N"
+        r = analytical_ratios(T, robot, analytical[robot])
+        bests = {m: best_test(T, robot, "id", [m]) for m in r}
+        out.append(_C[f"analytical_worst_{robot}"].evaluate(_seeded(r), note=(
+            f"Analytical model {analytical[robot]:.4g} {unit} (paper {PAPER_ANALYTICAL[robot]:g}); best test RMSE, "
+            f"mean over {seeds}: {_means(bests)}.")))
+
+    bests = smallest_size_bests(T)
+    s = _sizes(T, "mico", "ik")
+    out.append(_C["mico_ik_gans_beat_base_smallest"].evaluate(_seeded(bests), note=(
+        f"Best test RMSE (rad) at Da{s[0]}, mean over {seeds}: {_means(bests)}; GANs at σ "
+        + ", ".join(f"{m} {'/'.join(f'{x:g}' for x in sorted({k[1] for k in T['mico']['ik'].get(m, {})}))}"
+                    for m in GANS if T["mico"]["ik"].get(m)) + " (paper: GAN 0.39, Base 0.54).")))
+
+    adv = advantage_shrinks(T)
+    a = {k: advantage(T, "mico", "ik", k) for k in (s[0], s[-1])}
+    note = ("(Base − GAN) / Base test RMSE, mean over " + seeds + ": "
+            + ", ".join(f"Da{k} {np.mean(v):+.3f}" for k, v in a.items() if v is not None)
+            + (" (paper Da1 +0.278, Da6 −0.062)." if len(s) > 1 else "; a single data size: no change to measure."))
+    out.append(_C["mico_ik_advantage_shrinks"].evaluate(_seeded(adv), note=note))
+
+    bests = {m: best_test(T, "mico", "ik", [m], s[-1]) for m in _methods(T, "mico", "ik")}
+    out.append(_C["mico_ik_all_similar_at_full"].evaluate(_seeded(spread_at_largest(T)), note=(
+        f"Values: the spread per seed. Best test RMSE (rad) at Da{s[-1]}, mean over {seeds}: {_means(bests)} "
+        f"(paper at Da6: 0.16 to 0.18).")))
+
+    s_id = _sizes(T, "mico", "id")
+    out.append(_C["mico_id_base_ahead"].evaluate(_seeded(base_leads(T)), note=(
+        f"Base / best GAN test RMSE (N·m) by size, means over {seeds}: "
+        + ", ".join(f"Da{k} {np.mean(best_test(T, 'mico', 'id', [BASE], k)):.4g} / "
+                    f"{np.mean(best_test(T, 'mico', 'id', GANS, k)):.4g}" for k in s_id)
+        + " (paper Da6: 0.14 / 0.22).")))
+
+    g, b = best_test(T, "fetch", "ik", GANS), best_test(T, "fetch", "ik", [BASE])
+    out.append(_C["fetch_ik_similar"].evaluate(_seeded(gan_vs_base(T)), note=(
+        f"Best test RMSE (rad and m, pooled), mean over {seeds}: GANs {np.mean(g):.4g}, Base {np.mean(b):.4g} "
+        f"(paper 0.91, 0.89).")))
+
+    runs = gan_runs_ahead(T)
+    n_cells = sum(len(T["fetch"]["id"].get(m, {})) for m in GANS)
+    out.append(_C["fetch_id_most_gan_runs_ahead"].evaluate(_seeded(runs), note=(
+        f"Values: the fraction of the {n_cells} GAN cells ahead, per seed. Best test RMSE, mean over {seeds}: "
+        f"GANs {np.mean(best_test(T, 'fetch', 'id', GANS)):.4g}, Base {np.mean(best_test(T, 'fetch', 'id', [BASE])):.4g}"
+        f" (paper 12.67, 12.92; its own table has 61 of 96 GAN cells ahead, which is 'most', not 'almost all').")))
+
+    n_groups = sum(len(_sizes(T, r, t)) for r in T for t in T[r])
+    out.append(_C["hidden_overfitting"].evaluate(_seeded(hidden_overfitting(T)), note=(
+        f"Values: the fraction of the {n_groups} groups, per seed.")))
+
+    falls = error_falls(T)
+    out.append(_C["error_falls_with_size"].evaluate(_seeded(falls), note=(
+        "Values: the fraction, per seed, of (robot, task, method). The paper's Tables 4/5 have it for 18 of 20."
+        if falls is not None else "This profile's grid has a single data size.")))
+
+    values, info = sigma_choice(T)
+    if values:
+        note = (f"Interior σ {info['interior']:g} of the grid {', '.join(f'{x:g}' for x in info['sigmas'])}; GANs run "
+                f"at every σ: {', '.join(info['methods'])}; each one's best σ (mean over sizes and seeds): "
+                + ", ".join(f"{m} {b:g}" for m, b in info["best"].items())
+                + ". The paper's Table 5 on average is best at σ = 0, per method at 0.4 for BiGAN and DualGAN and "
+                  "at 0 for GAN and LSGAN.")
+    else:
+        note = (f"This profile runs the GANs on the Fetch ID at σ {', '.join(f'{x:g}' for x in info['sigmas'])}: "
+                "no interior σ to compare with the edges.")
+    out.append(_C["intermediate_sigma_fetch_id"].evaluate(_seeded(values), note=note))
     return out
 
 
 # -- tables and figures ---------------------------------------------------------------------------
 def _fmt(v) -> str:
-    return "" if v is None or (isinstance(v, float) and not np.isfinite(v)) else f"{v:.3g}"
+    """A table entry: the mean over seeds, 3 significant digits ("" when missing)."""
+    if v is None:
+        return ""
+    m = float(np.mean(v))
+    return f"{m:.3g}" if np.isfinite(m) else ""
 
 
 def table_rows(T: dict, robot: str, paper: dict | None = None):
     """Header and rows of Table 4 (MICO) / 5 (Fetch): per task and "Da#-Dev#", validation and
-    test RMSE of each method, ours with the paper's in brackets; the baseline on each size's first row."""
+    test RMSE of each method, ours (the mean over seeds) with the paper's in brackets; the baseline
+    on each size's first row; a σ a method did not run at is left empty."""
     paper = paper or paper_results()
     header = ["task", "Da-Dev"] + [f"{m} {part}" for m in (*GANS, BASE) for part in ("val", "test")]
     rows = []
@@ -836,7 +1003,7 @@ def table_rows(T: dict, robot: str, paper: dict | None = None):
 def analytical_rows(analytical: dict, T: dict):
     rows = []
     for robot in ROBOTS:
-        best = {m: best_test(T, robot, "id", [m]) for m in (*GANS, BASE)}
+        best = {m: best_test(T, robot, "id", [m]) for m in (*GANS, BASE)}  # per seed; _fmt shows the mean
         rows.append([robot.upper(), round(analytical[robot]["rmse"], 4), PAPER_ANALYTICAL[robot]]
                     + [_fmt(best[m]) for m in (*GANS, BASE)])
     return (["robot", "analytical (ours)", "analytical (paper)"] + [f"best {m}" for m in (*GANS, BASE)]), rows
@@ -847,8 +1014,9 @@ UNITS = {("mico", "ik"): "rad", ("mico", "id"): "N·m", ("fetch", "ik"): "rad, m
 
 
 def plot_sizes(T: dict, P: Params, analytical: dict | None = None):
-    """RMSE vs data size per method: test (solid) and validation (dashed), the best σ by
-    validation at each size for the GANs; the analytical model for the ID (dotted)."""
+    """RMSE vs data size per method: test (solid, bars from the lowest to the highest seed) and
+    validation (dashed), means over seeds, the GANs at the σ with the lowest mean validation RMSE
+    at each size; the analytical model for the ID (dotted)."""
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 2, figsize=(10, 7))
@@ -858,10 +1026,16 @@ def plot_sizes(T: dict, P: Params, analytical: dict | None = None):
             sizes = _sizes(T, robot, task)
             for m in (*GANS, BASE):
                 cells = T[robot][task].get(m, {})
-                picks = [min((v for k, v in cells.items() if k[0] == s), key=lambda v: v[0]) for s in sizes]
+                if not cells:
+                    continue
+                picks = [min((v for k, v in cells.items() if k[0] == s), key=lambda v: float(np.mean(v[0])))
+                         for s in sizes]
                 x = [s * P.data_unit for s in sizes]
-                ax.plot(x, [p[1] for p in picks], "-o", color=COLOURS[m], label=m, ms=4)
-                ax.plot(x, [p[0] for p in picks], "--", color=COLOURS[m], alpha=0.6)
+                test = [_v(p[1]) for p in picks]
+                mean = np.array([t.mean() for t in test])
+                ax.errorbar(x, mean, yerr=[mean - [t.min() for t in test], [t.max() for t in test] - mean],
+                            fmt="-o", color=COLOURS[m], label=m, ms=4, capsize=2)
+                ax.plot(x, [float(np.mean(p[0])) for p in picks], "--", color=COLOURS[m], alpha=0.6)
             if task == "id" and analytical:
                 ax.axhline(analytical[robot]["rmse"], color="grey", ls=":", label="analytical model (CAD)")
             ax.set_yscale("log")
@@ -881,15 +1055,17 @@ def plot_sizes(T: dict, P: Params, analytical: dict | None = None):
 
 
 def plot_sigma(T: dict):
-    """Test RMSE (averaged over sizes) against σ for each GAN; the baseline's as a line."""
+    """Test RMSE (averaged over sizes and seeds) against σ for each GAN (a single marker where a
+    method ran at one σ); the baseline's as a line."""
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 4, figsize=(13, 3.2))
     for ax, (robot, task) in zip(axes, [(r, t) for r in ROBOTS for t in TASKS]):
         for m in GANS:
             curve = sigma_curve(T, robot, task, m)
-            ax.plot(list(curve), list(curve.values()), "-o", color=COLOURS[m], label=m, ms=4)
-        base = np.mean([v[1] for v in T[robot][task][BASE].values()])
+            if curve:
+                ax.plot(list(curve), list(curve.values()), "-o", color=COLOURS[m], label=m, ms=4)
+        base = np.mean([np.mean(_v(v[1])) for v in T[robot][task][BASE].values()])
         ax.axhline(base, color="k", ls="--", label="Base")
         ax.set_title(f"{robot.upper()} {task.upper()}")
         ax.set_xlabel("generator σ (standardised)")
@@ -945,3 +1121,15 @@ def describe_data(trajs: dict, P: Params) -> str:
                      ", ".join(str(len(d)) for d in ts), paper[robot][1],
                      f"{(len(ts) - 1)} / 1"))
     return markdown_table(("robot", "ours", "paper", "samples per trajectory (ours)", "paper", "train / test"), rows)
+
+
+STUDY = Study(
+    name=NAME,
+    title="GANs for the inverse kinematics and dynamics of a MICO and a Fetch arm",
+    citation="Learning inverse kinematics and dynamics of a robotic manipulator using generative "
+             "adversarial networks, Robotics and Autonomous Systems (doi:10.1016/j.robot.2019.103386); "
+             "shared/seeds/05_gan_inverse_kinematics_dynamics.txt",
+    params=Params,
+    profiles=PROFILES,
+    claims=CLAIMS,
+)
