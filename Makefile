@@ -8,12 +8,16 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.bootstrapped
 PROFILE ?= default
 JOBS    ?=
+FORCE   ?=
+# the paper profile writes figures/paper/<study>/ (figures/README.md shows it beside the default)
+OUT     := $(if $(filter paper,$(PROFILE)),figures/paper)
 
 .PHONY: study test lab venv clean-venv
 
-# the batch runs on a local Dask cluster, one single-threaded worker per core (JOBS=1: in-process)
+# the batch runs on a local Dask cluster, one single-threaded worker per core (JOBS=1: in-process);
+# a study whose inputs are unchanged since its outputs were written is skipped (FORCE=1 reruns all)
 study: $(STAMP)
-	$(BIN)/studylib run --profile $(PROFILE)$(if $(JOBS), --jobs $(JOBS))
+	$(BIN)/studylib run --profile $(PROFILE)$(if $(OUT), --out $(OUT))$(if $(JOBS), --jobs $(JOBS))$(if $(FORCE), --force)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

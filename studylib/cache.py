@@ -25,7 +25,9 @@ module those import, followed transitively through ``import`` statements read wi
 (nothing is imported to compute it). A plant's data thus follow its own module, the simulator,
 the URDF builder and whatever else it imports, and nothing else: editing one plant rebuilds that
 plant's data only, editing a learner or a study rebuilds nothing. Parent packages'
-``__init__.py`` files are not followed implicitly (``plants/__init__.py`` imports every plant).
+``__init__.py`` files are not followed implicitly (``plants/__init__.py`` imports every plant),
+and a package's ``__init__.py`` that is imported does not bring in the members it imports only
+inside its functions (the studies' registry, a lazy module ``__getattr__``).
 
 Modules that take part in generating data without deciding any of its values are left out of
 every key, and are not followed further: exactly the files named in :data:`NOT_GENERATING`
@@ -91,8 +93,25 @@ def _imported_files(path: Path, root: Path) -> set[Path]:
     """Package-internal module files that ``path`` imports (anywhere in it, functions included)."""
     name = _module_name(path, root)
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    tree = ast.parse(path.read_bytes(), filename=str(path))
+    if path.name != "__init__.py":
+        return _imports_in(tree, package, root)
+    # a package's lazy imports of its own members (a registry such as studies._registry, a
+    # module __getattr__) are not its dependencies: a member counts where it is imported itself
+    lazy: set[Path] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            lazy |= {f for f in _imports_in(node, package, root) if path.parent in f.parents}
+    eager = _imports_in(ast.Module(body=[n for n in tree.body if not isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))],
+                                   type_ignores=[]), package, root)
+    return (_imports_in(tree, package, root) - lazy) | eager
+
+
+def _imports_in(tree: ast.AST, package: str, root: Path) -> set[Path]:
+    """Package-internal module files that the statements of ``tree`` import (relative imports
+    resolved against ``package``)."""
     found: set[Path] = set()
-    for node in ast.walk(ast.parse(path.read_bytes(), filename=str(path))):
+    for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             for alias in node.names:
                 f = _module_file(alias.name, root)
@@ -144,8 +163,22 @@ def source_files(code, root: Path | None = None, skip=NOT_GENERATING) -> list[Pa
     import (default :data:`NOT_GENERATING`; ``skip=()`` follows everything).
     """
     root = Path(root) if root else _PACKAGE_DIR
-    todo = [_start_file(obj, root) for obj in _as_tuple(code)]
+    return _follow([_start_file(obj, root) for obj in _as_tuple(code)], root, skip)
+
+
+def imported_source_files(source: str, root: Path | None = None, skip=NOT_GENERATING) -> list[Path]:
+    """The package modules that Python ``source`` (a script, a notebook's code) imports, and
+    every package-internal module they import, transitively: :func:`source_files` started from
+    the import statements of ``source`` (absolute imports; read with :mod:`ast`, not run).
+    Raises SyntaxError when ``source`` does not parse."""
+    root = Path(root) if root else _PACKAGE_DIR
+    start = _imports_in(ast.parse(source), "", root)
+    return _follow(sorted(f for f in start if f.relative_to(root).as_posix() not in skip), root, skip)
+
+
+def _follow(todo: list[Path], root: Path, skip) -> list[Path]:
     seen: set[Path] = set()
+    todo = list(todo)
     while todo:
         path = todo.pop()
         if path not in seen:
@@ -159,14 +192,21 @@ def _names(files: list[Path], root: Path) -> list[str]:
     return [f.relative_to(root.parent).as_posix() for f in files]
 
 
-def code_digest(code, root: Path | None = None) -> str:
+def code_digest(code, root: Path | None = None, skip=NOT_GENERATING) -> str:
     """SHA-256 hex digest of the names and bytes of the :func:`source_files` of ``code``.
 
     Files are named relative to the package's parent (``studylib/sim.py``), so the digest does
     not depend on where the checkout lives. ``code=()`` gives ``""`` (no code).
     """
     root = Path(root) if root else _PACKAGE_DIR
-    files = source_files(code, root)
+    return files_digest(source_files(code, root, skip), root)
+
+
+def files_digest(files: Sequence[Path], root: Path | None = None) -> str:
+    """SHA-256 hex digest of package files' names (relative to the package's parent) and bytes,
+    as :func:`code_digest` takes it; ``""`` for no files."""
+    root = Path(root) if root else _PACKAGE_DIR
+    files = sorted(files)
     if not files:
         return ""
     h = hashlib.sha256()

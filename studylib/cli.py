@@ -36,7 +36,8 @@ def _run(args) -> int:
         overrides[name.strip()] = parse_cli_value(value)
     try:
         outcomes = runner.run(args.studies or None, args.profile, args.out, overrides, args.data_dir,
-                              jobs=args.jobs, scheduler=args.scheduler, progress=not args.quiet)
+                              jobs=args.jobs, scheduler=args.scheduler, progress=not args.quiet,
+                              force=args.force)
     except (ParameterError, parallel.SchedulerUnreachable) as exc:
         print(f"studylib run: {exc}", file=sys.stderr)
         return 2
@@ -46,7 +47,7 @@ def _run(args) -> int:
         return 130
     print()
     print(runner.summary(outcomes))
-    failed = [o for o in outcomes if o.status != "ok"]
+    failed = [o for o in outcomes if o.status not in ("ok", runner.SKIPPED)]
     for o in failed:
         print(f"FAILED {o.study}: {o.error} (log: {o.log})", file=sys.stderr)
     return 1 if failed else 0
@@ -103,6 +104,9 @@ def main(argv=None) -> int:
                    help="run on an existing Dask cluster (e.g. tcp://host:8786) instead; its workers "
                         "must see this checkout and the output folder")
     p.add_argument("-q", "--quiet", action="store_true", help="no live progress lines, only the summary")
+    p.add_argument("--force", action="store_true",
+                   help="run every chosen study, also those whose inputs (notebook, parameters, the studylib "
+                        "source it imports, environment.lock) are unchanged since their outputs in --out")
     p.set_defaults(func=_run)
     args = parser.parse_args(_fold_params(list(sys.argv[1:] if argv is None else argv)))
     return args.func(args)

@@ -10,13 +10,26 @@ deleted), so ``<out>/<study>/`` is never half old, half new. A failed or interru
 previous outputs as they were, with its executed notebook beside them as
 ``<study>.failed.ipynb`` and its log as ``run.failed.log``. A failing notebook does not stop the
 batch; the summary names its failing cell and the exit status is non-zero. At the end
-``<out>/README.md`` is regenerated.
+``<out>/README.md`` is regenerated, and for a batch into ``<parent>/paper`` (``make study
+PROFILE=paper``) also ``<parent>/README.md`` when ``<parent>`` holds study folders, since that
+index shows the paper profile beside the default.
+
+A study whose inputs have not changed since its outputs in ``<out>/<study>/`` were written is not
+run again ("unchanged, skipped"; ``force=True``, ``studylib run --force``, runs it anyway). Its
+inputs are what its outputs are made from (:func:`inputs`): the notebook's bytes, the resolved
+parameters, the source of every studylib module the notebook's code cells import, followed through
+their imports as the data cache follows a plant's (:func:`studylib.cache.imported_source_files`,
+here with nothing left out, the progress bars included), and ``environment.lock``. Their digest is
+stored beside the outputs in ``<out>/<study>/inputs.json`` when a run succeeds. A study whose
+last run failed (its ``run.failed.log`` is there) or whose ``results.json`` does not load runs
+again.
 """
 
 from __future__ import annotations
 
 import contextlib
 import dataclasses
+import hashlib
 import json
 import logging
 import os
@@ -26,22 +39,24 @@ import sys
 import tempfile
 import time
 import uuid
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import parallel, results, studies
+from . import cache, parallel, results, studies
 from .params import ParameterError
-from .paths import figures_root
+from .paths import figures_root, repo_root
 
 KERNEL_NAME = "studylib-python"
 RESERVED = studies.RESERVED  # profile/out_dir/data_dir -> the option that sets them: not -p parameters
 STAGING = ".staging"
+INPUTS = "inputs.json"  # beside a study's outputs: the digest of the inputs they were made from
+SKIPPED = "skipped"     # Outcome.status of a study whose inputs are unchanged
 
 
 @dataclass
 class Outcome:
     study: str
-    status: str            # "ok" or "failed"
+    status: str            # "ok", "failed" or "skipped" (inputs unchanged: the outputs were kept)
     wall_s: float
     holding: int = 0
     scored: int = 0
@@ -59,6 +74,7 @@ class Job:
     cells: int             # cells papermill executes (its injected parameters cell included)
     env: dict              # environment of the kernel: STUDYLIB_SCHEDULER or STUDYLIB_JOBS, ...
     token: str             # names the staging folder
+    inputs: dict = field(default_factory=dict)  # :func:`inputs`, written to INPUTS on success
 
     @property
     def final(self) -> Path:
@@ -119,13 +135,79 @@ def plan(names: list[str] | None, profile: str, overrides: dict | None, out: Pat
     return jobs
 
 
-def job_for(study: studies.Study, params, env: dict | None = None) -> Job:
+def _lock_file() -> Path:
+    return repo_root() / "environment.lock"
+
+
+def _sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def _code_cells(notebook: dict) -> list[str]:
+    """The code cells' sources, IPython's line magics and shell escapes (``%``, ``!``) blanked."""
+    cells = []
+    for cell in notebook.get("cells", []):
+        if cell.get("cell_type") == "code":
+            src = cell.get("source", "")
+            src = "".join(src) if isinstance(src, list) else src
+            cells.append("\n".join("" if ln.lstrip().startswith(("%", "!")) else ln for ln in src.splitlines()))
+    return cells
+
+
+def notebook_sources(notebook: Path) -> list[Path]:
+    """The studylib module files a notebook's code imports, and theirs, transitively (nothing
+    left out). A cell that does not parse as Python counts as importing the whole package."""
+    files: set[Path] = set()
+    for src in _code_cells(json.loads(Path(notebook).read_text())):
+        try:
+            files.update(cache.imported_source_files(src, skip=()))
+        except SyntaxError:
+            files.update(p for p in cache._PACKAGE_DIR.rglob("*.py") if "__pycache__" not in p.parts)
+    return sorted(files)
+
+
+def inputs(study: studies.Study, params) -> dict:
+    """What a study's outputs are made from, as digests: the notebook, the resolved parameters,
+    the studylib source it imports (:func:`notebook_sources`, with the module of its parameter
+    class) and environment.lock. ``sha256`` digests them all."""
+    nb = Path(study.notebook)
+    files = set(notebook_sources(nb))
+    with contextlib.suppress(ValueError):
+        files.update(cache.source_files(study.params, skip=()))  # a toy's may live outside studylib
+    lock = _lock_file()
+    parts = {
+        "notebook": _sha256(nb.read_bytes()),
+        "params": _sha256(json.dumps(params.as_dict(), sort_keys=True, default=repr).encode()),
+        "code": cache.files_digest(sorted(files)),
+        "environment.lock": _sha256(lock.read_bytes()) if lock.is_file() else None,
+    }
+    return {"sha256": _sha256(json.dumps(parts, sort_keys=True).encode()), "parts": parts,
+            "files": [f.relative_to(cache._PACKAGE_DIR.parent).as_posix() for f in sorted(files)]}
+
+
+def _unchanged(study: studies.Study, params, current: dict) -> Outcome | None:
+    """The kept outputs' Outcome when ``<out>/<study>/`` was made from ``current`` inputs and is
+    sound (results.json loads, no failed run beside it); else None."""
+    final = Path(params.out_dir)
+    try:
+        stored = json.loads((final / INPUTS).read_text())
+        if stored.get("sha256") != current["sha256"] or (final / "run.failed.log").exists():
+            return None
+        doc = results.load(final / "results.json")
+    except (OSError, ValueError, TypeError, KeyError):
+        return None
+    return Outcome(study.name, SKIPPED, 0.0, sum(c["holds"] for c in doc["claims"]), len(doc["claims"]),
+                   log=str(final / "run.log"))
+
+
+def job_for(study: studies.Study, params, env: dict | None = None, inputs_doc: dict | None = None) -> Job:
     cells = len(json.loads(study.notebook.read_text())["cells"]) + 1
     env = dict(env or {})
     for var in ("STUDYLIB_ROOT", "STUDYLIB_DATA"):  # the kernel runs in notebooks/
         if os.environ.get(var):
             env.setdefault(var, str(Path(os.environ[var]).resolve()))
-    return Job(study.name, str(study.notebook), params.as_dict(), cells, env, uuid.uuid4().hex[:8])
+    return Job(study.name, str(study.notebook), params.as_dict(), cells, env, uuid.uuid4().hex[:8],
+               dict(inputs_doc or {}))
 
 
 def _failing_cell(exc) -> str:
@@ -248,7 +330,10 @@ def _run_notebook(job: Job) -> Outcome:
                                 cwd=str(Path(job.notebook).parent), log_output=True, progress_bar=False)
         except Exception as exc:  # papermill wraps the notebook's own error
             return Outcome(job.study, "failed", time.perf_counter() - t0, error=_failing_cell(exc))
-    return _check_results(job, time.perf_counter() - t0)
+    outcome = _check_results(job, time.perf_counter() - t0)
+    if outcome.status == "ok" and job.inputs:
+        (job.staging / INPUTS).write_text(json.dumps(job.inputs, indent=1, sort_keys=True) + "\n")
+    return outcome
 
 
 def execute_job(job: Job) -> Outcome:
@@ -279,7 +364,7 @@ def _remove_empty_staging(out: Path) -> None:
 
 def execute(study: studies.Study, params) -> Outcome:
     """Run one study's notebook here (no cluster), staged like a batch."""
-    job = job_for(study, params, {parallel.ENV_JOBS: "1"})
+    job = job_for(study, params, {parallel.ENV_JOBS: "1"}, inputs(study, params))
     try:
         return execute_job(job)
     finally:
@@ -323,48 +408,71 @@ class _Lines:
 
 
 def summary(outcomes: list[Outcome]) -> str:
-    rows = [(o.study, o.status, f"{o.wall_s:.1f} s", f"{o.holding} / {o.scored}" if o.status == "ok" else "-",
-             o.error) for o in outcomes]
+    rows = [(o.study, "unchanged, skipped" if o.status == SKIPPED else o.status,
+             "-" if o.status == SKIPPED else f"{o.wall_s:.1f} s",
+             f"{o.holding} / {o.scored}" if o.status in ("ok", SKIPPED) else "-", o.error) for o in outcomes]
     return results.markdown_table(("study", "status", "wall", "claims holding / scored", "error"), rows)
 
 
+def write_indexes(out: Path) -> None:
+    """``<out>/README.md``; and for ``out`` = ``<parent>/paper`` whose parent holds study folders,
+    ``<parent>/README.md`` too (it shows the paper profile beside the default)."""
+    out = Path(out)
+    results.write_index(out)
+    parent = out.parent
+    if out.name == results.PAPER_DIR and any(parent.glob("*/results.json")):
+        results.write_index(parent)
+
+
 def run(names=None, profile="default", out=None, overrides=None, data_dir=None,
-        jobs: int | None = None, scheduler: str | None = None, progress: bool = True) -> list[Outcome]:
-    """Validate every study, then run their notebooks through :mod:`studylib.parallel`.
+        jobs: int | None = None, scheduler: str | None = None, progress: bool = True,
+        force: bool = False) -> list[Outcome]:
+    """Validate every study, then run the notebooks of those whose inputs changed (all with
+    ``force``) through :mod:`studylib.parallel`; the others keep their outputs ("skipped").
 
     ``jobs`` (default: the number of cores) notebooks at a time on a local cluster, in-process
     when 1; ``scheduler`` sends them to an existing cluster. Outcomes come in the studies' order.
+    With nothing to run, no cluster is started.
     """
     out = Path(out).resolve() if out else figures_root()
     planned = plan(names, profile, overrides, out, data_dir)
     done: dict[int, Outcome] = {}
+    todo: list[tuple[int, studies.Study, object, dict]] = []
+    for i, (study, params) in enumerate(planned):
+        current = inputs(study, params)
+        kept = None if force else _unchanged(study, params, current)
+        if kept is not None:
+            done[i] = kept
+        else:
+            todo.append((i, study, params, current))
     batch: list[Job] = []
     lines = None
     remote = bool(scheduler or os.environ.get(parallel.ENV_SCHEDULER))
     try:
-        with parallel.executor(jobs, scheduler) as ex:
-            # the notebooks' own sweeps go to the same cluster, or stay in-process with --jobs 1
-            env = {parallel.ENV_SCHEDULER: ex.address} if ex.address else {parallel.ENV_JOBS: "1"}
-            batch = [job_for(study, params, env) for study, params in planned]
-            lines = _Lines(batch, progress)
+        if todo:
+            with parallel.executor(jobs, scheduler) as ex:
+                # the notebooks' own sweeps go to the same cluster, or stay in-process with --jobs 1
+                env = {parallel.ENV_SCHEDULER: ex.address} if ex.address else {parallel.ENV_JOBS: "1"}
+                batch = [job_for(study, params, env, current) for _, study, params, current in todo]
+                lines = _Lines(batch, progress)
 
-            def finished(i, outcome):
-                done[i] = outcome
-                lines.done(i, outcome)
+                def finished(j, outcome):
+                    done[todo[j][0]] = outcome
+                    lines.done(j, outcome)
 
-            ex.map(execute_job, batch, limit=ex.jobs, on_done=finished, on_report=lines.report)
+                ex.map(execute_job, batch, limit=ex.jobs, on_done=finished, on_report=lines.report)
     except BaseException:
         if not remote:  # local workers are stopped by now: settle their studies' folders
-            for i, job in enumerate(batch):
+            for (i, *_), job in zip(todo, batch):
                 if i not in done:
                     _finish(job, ok=False)
         if done:
-            results.write_index(out)
+            write_indexes(out)
         raise
     finally:
         if lines is not None:
             lines.close()
         _remove_empty_staging(out)
-    outcomes = [done[i] for i in range(len(batch))]
-    results.write_index(out)
+    outcomes = [done[i] for i in range(len(planned))]
+    write_indexes(out)
     return outcomes

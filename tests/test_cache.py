@@ -375,3 +375,22 @@ def test_array_digest_keeps_dtype_and_shape_not_layout():
     assert len(array_digest(a)) == 64
     with pytest.raises(ValueError, match="object"):
         array_digest({"o": np.array([{}], dtype=object)})
+
+
+def test_a_packages_lazy_imports_of_its_members_are_not_followed(tmp_path):
+    from studylib.cache import imported_source_files
+
+    pkg = tmp_path / "fakelib"
+    files = {"__init__.py": "", "base.py": "X = 1\n",
+             "reg/__init__.py": "from ..base import X\nclass Entry:\n    pass\n"
+                                "def registry():\n    from . import one, two\n    return [one, two]\n",
+             "reg/one.py": "from . import Entry\n", "reg/two.py": "from . import Entry\nimport fakelib.base\n"}
+    for name, text in files.items():
+        (pkg / name).parent.mkdir(parents=True, exist_ok=True)
+        (pkg / name).write_text(text)
+    names = lambda fs: [f.relative_to(pkg).as_posix() for f in fs]  # noqa: E731
+    assert names(source_files("fakelib.reg.one", root=pkg)) == ["base.py", "reg/__init__.py", "reg/one.py"]
+    assert names(imported_source_files("import fakelib.reg.two\nimport numpy\n", root=pkg)) == [
+        "base.py", "reg/__init__.py", "reg/two.py"]
+    with pytest.raises(SyntaxError):
+        imported_source_files("x = = 1", root=pkg)

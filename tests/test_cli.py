@@ -96,7 +96,9 @@ def test_unreachable_scheduler_exits_2_with_nothing_written(tmp_path, capsys, mo
 TOUCH = ("from pathlib import Path\nfrom studylib.results import Run\n"
          "run = Run(NAME, dict(profile=profile, out_dir=out_dir, data_dir=data_dir), out_dir)\n"
          "Path(data_dir).mkdir(parents=True, exist_ok=True)\n(Path(data_dir) / 'touched').write_text(out_dir)\n"
-         "run.claim('c', 'toy claim', 1, 1, True)\nrun.save()")
+         "from studylib import claims\n"
+         "run.claim(claims.Threshold('c', 'toy claim', paper_value=1.0, op='<', threshold=2.0).evaluate(1.0))\n"
+         "run.save()")
 
 
 @pytest.mark.notebook

@@ -83,7 +83,7 @@ def _toy_study(tmp_path, fail: bool):
         "from studylib.results import Run\n"
         "run = Run('toy', dict(profile=profile, fail=fail), out_dir)\n"
         "if fail:\n    raise RuntimeError('boom in the toy study')\n"
-        "run.claim('c', 'toy claim', 1, 1, True)\nrun.save()"], profiles={"ci": {"fail": fail}})
+        "from studylib import claims\nrun.claim(claims.Threshold('c', 'toy claim', paper_value=1.0, op='<', threshold=2.0).evaluate(1.0))\nrun.save()"], profiles={"ci": {"fail": fail}})
 
 
 @pytest.mark.notebook
@@ -112,7 +112,7 @@ COMPUTE = (  # a little numerics, a figure and a table: what a study writes
     "run.table('table1', ('i', 'w'), [(i, float(v)) for i, v in enumerate(w)])",
     "(run.out_dir / 'fresh.txt').write_text('written by this run')\n"
     "if fail:\n    raise RuntimeError('boom after writing fresh.txt')",
-    "run.claim('c', 'toy claim', 1, 1, True)\nrun.save()",
+    "from studylib import claims\nrun.claim(claims.Threshold('c', 'toy claim', paper_value=1.0, op='<', threshold=2.0).evaluate(1.0))\nrun.save()",
 )
 
 
@@ -129,8 +129,8 @@ def test_parallel_batch_is_bit_identical_to_a_sequential_one(tmp_path, monkeypat
         ("toy_a", "ok"), ("toy_bb", "ok")]
     for name in ("toy_a", "toy_bb"):
         a, b = _files(tmp_path / "seq" / name), _files(tmp_path / "par" / name)
-        assert set(a) == set(b) == {f"{name}.ipynb", "run.log", "results.json", "fresh.txt", "fig1.png",
-                                    "fig1.pdf", "table1.csv", "table1.md"}
+        assert set(a) == set(b) == {f"{name}.ipynb", "run.log", "results.json", runner.INPUTS, "fresh.txt",
+                                    "fig1.png", "fig1.pdf", "table1.csv", "table1.md"}
         for f in ("fig1.png", "fig1.pdf", "table1.csv", "table1.md", "fresh.txt"):
             assert a[f] == b[f], f"{name}/{f} differs between jobs=1 and jobs=2"
         docs = [results.load(tmp_path / run / name / "results.json") for run in ("seq", "par")]
@@ -185,8 +185,8 @@ def test_interrupted_run_keeps_the_previous_outputs(tmp_path, monkeypatch):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(papermill, "execute_notebook", interrupted)
-    with pytest.raises(KeyboardInterrupt):
-        runner.run(None, "ci", out, jobs=1, progress=False)
+    with pytest.raises(KeyboardInterrupt):  # forced: its inputs are those of the kept outputs
+        runner.run(None, "ci", out, jobs=1, progress=False, force=True)
     after = _files(out / "toy")
     assert set(after) == set(before) | {"toy.failed.ipynb", "run.failed.log"}
     assert all(after[f] == before[f] for f in before)

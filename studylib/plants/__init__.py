@@ -1,7 +1,23 @@
-"""Simulated plants. Each module builds one plant; every plant returns a :class:`Dataset`."""
+"""Simulated plants. Each module builds one plant; every plant returns a :class:`Dataset`.
+
+Import a plant from its own module (``from studylib.plants.wrist import WristPlant``). The names
+below are also reachable here, each loaded on first use, so importing this package (for
+``Dataset``) loads no plant: a study's inputs (``studylib run``'s skip-unchanged check) then
+follow only the plants it imports itself.
+"""
 
 from ..dataset import Dataset
-from .wrist import WristPlant
-from .arms import FetchPlant, MicoPlant  # study 05
 
-__all__ = ["Dataset", "WristPlant"]
+_LAZY = {"WristPlant": "wrist", "MicoPlant": "arms", "FetchPlant": "arms", "Arm2RPlant": "arm2r",
+         "FinPlant": "fin", "FlexurePlant": "flexure"}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+__all__ = ["Dataset", *_LAZY]

@@ -1,0 +1,154 @@
+"""`studylib run` re-runs only what changed: a study whose notebook, resolved parameters, imported
+studylib source and environment.lock are those its outputs were made from is skipped; a paper
+batch into figures/paper also regenerates figures/README.md."""
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+import studylib.cache
+from studylib import cli, results, runner
+from test_notebooks import toy_study, use_toys
+
+SAVE = ("from studylib import claims\nfrom studylib.results import Run\n"
+        "run = Run(NAME, dict(profile=profile, fail=fail), out_dir)\n"
+        "if fail:\n    raise RuntimeError('boom')\n"
+        "run.claim(claims.Threshold('c', 'toy claim', paper_value=1.0, op='<', threshold=2.0).evaluate(1.0))\n"
+        "run.save()")
+
+
+@pytest.fixture
+def checkout(tmp_path, monkeypatch):
+    """A copy of the package whose source the runner digests (the kernels import the real one),
+    and an environment.lock of its own."""
+    pkg = tmp_path / "src" / "studylib"
+    shutil.copytree(Path(studylib.cache.__file__).parent, pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    monkeypatch.setattr(studylib.cache, "_PACKAGE_DIR", pkg)
+    lock = tmp_path / "environment.lock"
+    lock.write_text("numpy==2.0\n")
+    monkeypatch.setattr(runner, "_lock_file", lambda: lock)
+    return pkg
+
+
+def _edit(path, line="\n# edited\n"):
+    path.write_text(path.read_text() + line)
+
+
+def _toys(folder):
+    return (toy_study(folder, "toy_wrist", ["from studylib.plants.wrist import WristPlant", SAVE]),
+            toy_study(folder, "toy_fin", ["import studylib.plants.fin as fin", SAVE]),
+            toy_study(folder, "toy_plain", ["from studylib import metrics", SAVE]))
+
+
+def test_inputs_follow_the_notebooks_imports_and_nothing_else(checkout, tmp_path):
+    wrist, fin, plain = _toys(tmp_path / "nb")
+    files = {t.name: {Path(f).name for f in runner.inputs(t, _params(t, tmp_path))["files"]}
+             for t in (wrist, fin, plain)}
+    assert {"wrist.py", "sim.py", "urdf.py", "results.py", "claims.py"} <= files["toy_wrist"]
+    assert "fin.py" not in files["toy_wrist"] and "wrist.py" not in files["toy_fin"]
+    assert {"metrics.py", "results.py"} <= files["toy_plain"] and "sim.py" not in files["toy_plain"]
+    # the bars are in (a notebook's inputs leave nothing out), unlike a data key
+    assert "progress.py" in files["toy_wrist"]
+
+    base = runner.inputs(wrist, _params(wrist, tmp_path))
+    assert base == runner.inputs(wrist, _params(wrist, tmp_path)), "deterministic"
+    changed = {}
+    changed["params"] = runner.inputs(wrist, _params(wrist, tmp_path, seed=1))
+    _edit(checkout / "sim.py")
+    changed["code"] = runner.inputs(wrist, _params(wrist, tmp_path, seed=1))
+    runner._lock_file().write_text("numpy==2.1\n")
+    changed["environment.lock"] = runner.inputs(wrist, _params(wrist, tmp_path, seed=1))
+    nb = json.loads(wrist.notebook.read_text())
+    nb["cells"][-1]["source"] += "\n# a comment"
+    wrist.notebook.write_text(json.dumps(nb))
+    changed["notebook"] = runner.inputs(wrist, _params(wrist, tmp_path, seed=1))
+    previous = base
+    for part, doc in changed.items():
+        assert doc["sha256"] != previous["sha256"], part
+        assert [p for p in doc["parts"] if doc["parts"][p] != previous["parts"][p]] == [part]
+        previous = doc
+
+
+def test_magics_and_unparsable_cells(checkout, tmp_path):
+    magic = toy_study(tmp_path / "nb", "toy_magic", ["%matplotlib inline\n!ls\nimport studylib.metrics", SAVE])
+    names = {Path(f).name for f in runner.inputs(magic, _params(magic, tmp_path))["files"]}
+    assert "metrics.py" in names and "sim.py" not in names
+    broken = toy_study(tmp_path / "nb", "toy_broken", ["x = = 1", SAVE])
+    names = {Path(f).name for f in runner.inputs(broken, _params(broken, tmp_path))["files"]}
+    assert {"sim.py", "wrist.py", "trainer.py"} <= names, "a cell that does not parse counts as importing all"
+
+
+def _params(study, tmp_path, **over):
+    from studylib import studies
+
+    return studies.resolve(study, "ci", over, out_dir=tmp_path / "out" / study.name)
+
+
+@pytest.mark.notebook
+def test_unchanged_studies_are_skipped_and_a_plant_edit_reruns_only_its_users(checkout, tmp_path, monkeypatch):
+    use_toys(monkeypatch, *_toys(tmp_path / "nb")[:2])
+    out = tmp_path / "out"
+    status = lambda outcomes: {o.study: o.status for o in outcomes}  # noqa: E731
+    first = runner.run(None, "ci", out, jobs=1, progress=False)
+    assert status(first) == {"toy_wrist": "ok", "toy_fin": "ok"}
+    stamps = {o.study: (out / o.study / "results.json").stat().st_mtime_ns for o in first}
+    assert all(json.loads((out / o.study / runner.INPUTS).read_text())["sha256"] for o in first)
+
+    again = runner.run(None, "ci", out, jobs=1, progress=False)
+    assert set(status(again).values()) == {runner.SKIPPED}
+    assert [(o.holding, o.scored) for o in again] == [(1, 1)] * 2, "claims read from the kept results"
+    assert {o.study: (out / o.study / "results.json").stat().st_mtime_ns for o in again} == stamps
+    table = runner.summary(again)
+    assert table.count("unchanged, skipped") == 2
+
+    _edit(checkout / "plants" / "wrist.py")
+    after_plant = status(runner.run(None, "ci", out, jobs=1, progress=False))
+    assert after_plant == {"toy_wrist": "ok", "toy_fin": runner.SKIPPED}
+
+    _edit(checkout / "learners" / "mlp.py")  # imported by none of them
+    assert set(status(runner.run(None, "ci", out, jobs=1, progress=False)).values()) == {runner.SKIPPED}
+
+    forced = runner.run(["toy_wrist"], "ci", out, jobs=1, progress=False, force=True)
+    assert status(forced) == {"toy_wrist": "ok"}
+
+    # a failed run (other parameters) keeps the outputs; back at the old parameters the study
+    # runs again rather than keep a folder with a failed run beside it
+    assert status(runner.run(["toy_fin"], "ci", out, {"fail": True}, jobs=1, progress=False)) == {"toy_fin": "failed"}
+    assert (out / "toy_fin" / "run.failed.log").exists()
+    assert status(runner.run(["toy_fin"], "ci", out, jobs=1, progress=False)) == {"toy_fin": "ok"}
+    assert status(runner.run(["toy_fin"], "ci", out, jobs=1, progress=False)) == {"toy_fin": runner.SKIPPED}
+
+
+def test_force_and_skipped_exit_status(tmp_path, monkeypatch, capsys):
+    calls = []
+
+    def fake_run(names, profile, out, overrides, data_dir, **kwargs):
+        calls.append(kwargs)
+        return [runner.Outcome("toy", runner.SKIPPED, 0.0, 1, 1)]
+
+    monkeypatch.setattr(runner, "run", fake_run)
+    assert cli.main(["run", "-q"]) == 0 and cli.main(["run", "--force", "-q"]) == 0
+    assert [c["force"] for c in calls] == [False, True]
+    assert "toy | unchanged, skipped | - | 1 / 1" in capsys.readouterr().out
+
+
+@pytest.mark.notebook
+def test_a_paper_batch_regenerates_the_parent_index(checkout, tmp_path, monkeypatch):
+    plain = _toys(tmp_path / "nb")[2]
+    use_toys(monkeypatch, plain)
+    figures = tmp_path / "figures"
+    assert [o.status for o in runner.run(None, "ci", figures, jobs=1, progress=False)] == ["ok"]
+    before = (figures / "README.md").read_text()
+    assert "paper profile ([" not in before.lower()
+    (paper,) = runner.run(["toy_plain"], "paper", figures / results.PAPER_DIR, jobs=1, progress=False)
+    assert paper.status == "ok"
+    index = (figures / "README.md").read_text()
+    assert index != before and f"{results.PAPER_DIR}/toy_plain/results.json" in index
+    assert (figures / results.PAPER_DIR / "README.md").exists()
+    # a folder named paper whose parent holds no study: only its own index
+    lone = tmp_path / "elsewhere" / results.PAPER_DIR
+    shutil.copytree(figures / results.PAPER_DIR / "toy_plain", lone / "toy_plain")
+    runner.write_indexes(lone)
+    assert (lone / "README.md").exists() and not (lone.parent / "README.md").exists()
