@@ -1,4 +1,6 @@
-"""Study 02's own procedure: commands (eqs. 1-2), eq. 3, windows and split, eq. 10, eq. 12, claims."""
+"""Study 02's own procedure: commands (eqs. 1-2), eq. 3, windows and split, eq. 10, eq. 12, the training
+jobs and seeds, the counted speed, and the declared claims on hand-made numbers (paper-like, flipped, and
+the defect classes that once let a claim pass)."""
 
 import numpy as np
 import pytest
@@ -77,54 +79,248 @@ def test_params_reject_bad_values(P):
         P.replace(sweep_mlp=(4, 1))
 
 
-def test_layer_sweep_goes_through_the_mapper(P):
-    rng = np.random.default_rng(0)
-    win = bf.Windows(rng.normal(size=(60, 29, 6)), rng.normal(size=60) + 5, np.repeat([0, 1, 2], 20),
-                     np.zeros(60), np.zeros(60))
-    s = bf.Split(win.in_groups([0]), win.in_groups([1]), win.in_groups([2]))
+def _tiny_split(n=60, seed=0):
+    rng = np.random.default_rng(seed)
+    win = bf.Windows(rng.normal(size=(n, 29, 6)), rng.normal(size=n) + 5, np.repeat([0, 1, 2], n // 3),
+                     np.zeros(n), np.zeros(n))
+    return bf.Split(win.in_groups([0]), win.in_groups([1]), win.in_groups([2]))
+
+
+def test_jobs_put_the_lstm_seeds_first_and_batch_the_mlp_seeds(P):
+    J = bf.jobs(P.replace(n_seeds=3, sweep_seeds=2))
+    assert [(j.role, j.seeds) for j in J[:3]] == [("lstm", (0,)), ("lstm", (1,)), ("lstm", (2,))]
+    assert [(j.kind, j.layers, j.seeds) for j in J if j.role == "sweep" and j.kind == "LSTM"] == \
+        [("LSTM", 2, (0,)), ("LSTM", 2, (1,)), ("LSTM", 1, (0,)), ("LSTM", 1, (1,))]
+    mlps = [j for j in J if j.kind == "MLP"]
+    assert all(j.seeds == (0, 1, 2) for j in mlps if j.role != "sweep")
+    assert all(j.seeds == (0, 1) and j.epochs == P.sweep_epochs for j in mlps if j.role == "sweep")
+    assert {j.data for j in J if j.role == "mlp_raw"} == {"raw"}
+
+
+def test_train_all_goes_through_one_mapper_call_and_keeps_every_seed(P):
+    s = _tiny_split()
+    calls = []
+
+    def mapper(fn, items, desc=None):
+        calls.append(list(items))
+        return [fn(x) for x in items]
+
+    Q = P.replace(epochs=2, sweep_epochs=1, n_seeds=2)
+    out = bf.train_all({"filtered": s, "raw": s}, Q, mapper=mapper)
+    assert len(calls) == 1 and len(calls[0]) == len(bf.jobs(Q))
+    for key in ("mlp", "lstm", "mlp_raw"):
+        m = out[key]["summary"]
+        assert m["seeds"] == [0, 1] and len(m["test_acc"]) == 2 and len(m["epochs_run"]) == 2
+        assert out[key]["pred"]["test"].shape == (2, len(s.test))
+    assert out["lstm"]["summary"]["test_acc"][0] != out["lstm"]["summary"]["test_acc"][1]  # seeds differ
+    assert [(r["kind"], r["layers"]) for r in out["sweep"]] == [("MLP", 1), ("MLP", 4), ("LSTM", 1), ("LSTM", 2)]
+    assert all(r["epochs_run"] == [1] and r["stopped_early"] == [0] for r in out["sweep"])  # capped at 1 epoch
+    # the batched MLP's first seed is the one-seed fit with that seed
+    one = bf.fit("MLP", Q.mlp_layers, s, Q, seeds=(1,))["summary"]["test_acc"][0]
+    assert one == pytest.approx(out["mlp"]["summary"]["test_acc"][1], rel=1e-4)
+
+
+def test_epoch_costs_and_counted_work(P):
+    c = bf.epoch_costs(_tiny_split(), P, repeats=1)
+    assert set(c) == {"MLP", "LSTM"} and all(v > 0 for v in c.values())
+    D = P.replace(hidden=100, mlp_layers=4, lstm_layers=1, flap_samples=29)
+    assert bf.multiply_adds("MLP", 4, D) == 174 * 100 + 3 * 100 * 100 + 100  # 47,901 weights and biases - 401 biases
+    assert bf.multiply_adds("LSTM", 1, D) == 29 * 4 * 100 * (6 + 100) + 100
+
+
+def test_position_summary_per_seed():
+    T = 29 / 120
+    theta = bf.command_sequences(2, 41, np.random.default_rng(3))
+    om = bf.angular_velocity(theta, T)
+    pred = np.stack([om.ravel(), (om + 2.0).ravel()])  # seed 0 exact, seed 1 biased by 2 deg/s
+    summary, first = bf.position_summary(theta, pred, T)
+    pos = summary["positions"]
+    assert pos["mean_before"][0] == pytest.approx(0.0, abs=1e-9)
+    assert pos["last_before"][1] == pytest.approx(41 * 2 * T)
+    assert summary["positions_first"]["mean_before"] == pytest.approx(0.0, abs=1e-9)
+    assert first["theta_before"].shape == theta.shape
+
+
+def test_validation_errors_pair_the_groups_and_keep_every_test(P):
+    rng = np.random.default_rng(4)
+    target = rng.normal(size=(40, 6))
+    filt = {"vg1": target + 0.1 * rng.normal(size=(2, 40, 6)), "vg1_floor": target + 0.1 * rng.normal(size=(2, 40, 6)),
+            "vg2_test1": rng.normal(size=(2, 40, 6)), "vg2_test2": rng.normal(size=(2, 40, 6))}
     seen = []
 
     def mapper(fn, items, desc=None):
         seen.extend(items)
         return [fn(x) for x in items]
 
-    out = bf.layer_sweep(s, P.replace(sweep_epochs=1), mapper=mapper)
-    assert seen == [("MLP", 1), ("MLP", 4), ("LSTM", 1), ("LSTM", 2)]
-    assert [r["layers"] for r in out] == [1, 4, 1, 2] and all(r["epochs_run"] == 1 for r in out)
+    v = bf.validation_errors(target, filt, np.ones(6), P, mapper=mapper)
+    assert len(seen) == 6
+    assert np.asarray(v["vg1"]["channels"]).shape == (2, 6) and len(v["vg2"]["overall"]) == 2
+    exact = bf.dtw_errors(filt["vg2_test1"][1], filt["vg2_test2"][1], np.ones(6), P.dtw_radius)["exact"]
+    assert v["vg2"]["overall"][1] == pytest.approx(exact["overall"])  # eq. 11 exact, test2 against test1
+    assert v["vg1"]["overall_mean_fast"] >= v["vg1"]["overall_mean"] - 1e-9  # fastdtw bounds it from above
 
 
-def _res(mlp_acc=0.97, lstm_acc=0.96, raw_acc=0.9, lstm_sweep=(0.96, 0.9), vg=(12.0, 10.0), mlp1=0.9):
-    m = dict(test_acc=mlp_acc, train_s=5.0, s_per_epoch=0.05, epochs_run=80)
-    lstm = dict(test_acc=lstm_acc, train_s=50.0, s_per_epoch=0.5, epochs_run=80)
-    sweep = [dict(kind="MLP", layers=k, val_acc=v) for k, v in ((1, mlp1), (4, 0.965), (8, 0.968))]
-    sweep += [dict(kind="LSTM", layers=k, val_acc=v) for k, v in zip((1, 4), lstm_sweep)]
-    ch = [20.0, 20.0, 5.0, 5.0, 5.0, 5.0]
-    pos = dict(mean_before=6.0, mean_after=1.0, last_before=12.0)
-    return dict(mlp=m, lstm=lstm, mlp_raw=dict(test_acc=raw_acc), sweep=sweep, sweep_epochs=40,
-                positions=pos, positions_first=pos, clean_band_share=0.01, raw_band_share=0.2, cutoff_hz=30.0,
-                validation=dict(vg1=dict(overall_mean=vg[0], overall_mean_exact=vg[0], channels_mean=ch),
-                                vg2=dict(overall_mean=vg[1], overall_mean_exact=vg[1], channels_mean=ch),
-                                vg1_floor=dict(overall_mean=vg[1], channels_mean=ch)))
+# -- the claims on hand-made numbers -------------------------------------------------------------
+CH = [20.0, 16.0, 5.0, 5.0, 5.0, 5.0]  # % per channel: F_x, F_y poor, the rest good
 
 
-def test_claims_hold_on_paper_like_numbers_and_fail_otherwise():
-    good = {c["id"]: c["holds"] for c in bf.claims(_res())}
-    assert all(good.values()), good
-    bad = {c["id"]: c["holds"] for c in bf.claims(_res(mlp_acc=0.94, lstm_acc=0.95, raw_acc=0.95,
-                                                         lstm_sweep=(0.9, 0.95), vg=(30.0, 10.0), mlp1=0.964))}
-    assert not any(bad[k] for k in ("mlp_accuracy", "mlp_ahead_of_lstm", "filter_improves_accuracy",
-                                    "lstm_declines_with_depth", "gap_small_against_random",
-                                    "shallow_mlp_fits_poorly"))
-    assert bad["lstm_accuracy"] is False  # 0.95 is not above 95 %
+def _sweep(kind, accs, capped=False):
+    return [dict(kind=kind, layers=k, seeds=[0, 1, 2], val_acc=list(v), train_acc=list(v),
+                 stopped_early=[0 if capped else 1] * 3) for k, v in accs.items()]
+
+
+def _group(overall, ch=CH, n=10, spread=0.5):
+    rng = np.random.default_rng(int(overall * 10))
+    e = rng.normal(0, spread, size=(n, 1))
+    return dict(overall=list(overall + e[:, 0]), channels=(np.asarray(ch) + e).tolist(), channels_mean=list(ch),
+                overall_mean=overall, overall_mean_fast=overall)
+
+
+def _res(mlp_acc=(0.975, 0.977, 0.976), lstm_acc=(0.962, 0.960, 0.961), raw_acc=(0.85, 0.86, 0.84),
+         mlp_epochs=(90, 95, 92), lstm_epochs=(150, 160, 155), cost=(0.05, 0.5),
+         mlp_sweep=None, lstm_sweep=None, capped=False, before=(6.0, 6.5, 6.2), after=(1.0, 1.1, 1.05),
+         vg=(12.0, 10.0, 10.2), ch=CH):
+    mlp_sweep = mlp_sweep or {1: (0.90, 0.91, 0.905), 2: (0.93, 0.935, 0.932), 4: (0.970, 0.972, 0.971),
+                              8: (0.972, 0.973, 0.971)}
+    lstm_sweep = lstm_sweep or {1: (0.960, 0.961, 0.962), 4: (0.930, 0.935, 0.932)}
+
+    def model(kind, acc, epochs):
+        return dict(kind=kind, layers=4, seeds=[0, 1, 2], test_acc=list(acc), epochs_run=list(epochs),
+                    best_epoch=[e - 31 for e in epochs], stopped_early=[1, 1, 1])
+
+    return dict(mlp=model("MLP", mlp_acc, mlp_epochs), lstm=model("LSTM", lstm_acc, lstm_epochs),
+                mlp_raw=model("MLP", raw_acc, mlp_epochs), epochs=300, sweep_epochs=40, cutoff_hz=30.0,
+                epoch_cost_s={"MLP": cost[0], "LSTM": cost[1]}, multiply_adds={"MLP": 47500, "LSTM": 1229700},
+                sweep=_sweep("MLP", mlp_sweep, capped) + _sweep("LSTM", lstm_sweep, capped),
+                positions=dict(mean_before=list(before), mean_after=list(after), last_before=[12.0] * 3,
+                               last_after=[0.0] * 3),
+                positions_first=dict(mean_before=6.0, mean_after=1.0, last_before=12.0, last_after=0.0),
+                clean_band_share=0.01, raw_band_share=0.2,
+                validation=dict(vg1=_group(vg[0], ch), vg2=_group(vg[1], ch), vg1_floor=_group(vg[2], ch)))
+
+
+def _verdicts(res):
+    return {v.id: v.verdict for v in bf.claims(res)}
+
+
+def test_every_declared_claim_is_scored_once_and_rows_are_strict_json():
+    import json
+
+    vs = bf.claims(_res())
+    assert [v.id for v in vs] == [c.id for c in bf.CLAIMS] and bf.STUDY.claims == bf.CLAIMS
+    json.dumps([v.row() for v in vs], allow_nan=False)
+    assert [c.id for c in bf.CLAIMS if c.beyond] == ["vg1_above_own_floor"]
+
+
+def test_claims_hold_on_paper_like_numbers():
+    got = _verdicts(_res())
+    assert all(v == "holds" for v in got.values()), got
+
+
+def test_claims_fail_on_the_flipped_numbers():
+    bad = _verdicts(_res(mlp_acc=(0.94, 0.93, 0.935), lstm_acc=(0.945, 0.94, 0.942), raw_acc=(0.95, 0.96, 0.955),
+                         mlp_epochs=(200, 210, 205), lstm_epochs=(100, 110, 105), cost=(0.5, 0.4),
+                         mlp_sweep={1: (0.97, 0.971, 0.972), 2: (0.97, 0.971, 0.97), 4: (0.95, 0.951, 0.952),
+                                    8: (0.90, 0.91, 0.92)},
+                         lstm_sweep={1: (0.93, 0.931, 0.932), 4: (0.96, 0.961, 0.962)},
+                         before=(1.0, 1.1, 1.0), after=(1.5, 1.6, 1.4), vg=(9.0, 12.0, 12.0),
+                         ch=[5.0, 5.0, 20.0, 20.0, 20.0, 20.0]))
+    assert all(v == "fails" for v in bad.values()), bad
+
+
+def test_a_negative_gap_is_not_a_small_command_error():
+    """Once held at (VG1 − VG2) / VG2 = −0.21 against 'at most 1'."""
+    got = _verdicts(_res(vg=(20.0, 25.4, 20.5)))
+    assert got["gap_small_against_random"] == "fails" and got["vg1_above_vg2"] == "fails"
+
+
+def test_torques_are_compared_channel_by_channel_with_fx_and_fy():
+    """Once held on the mean of F_z, T_x, T_y, T_z (15.2 %) against that of F_x, F_y (19.9 %), while T_y and
+    T_z were worse than F_y."""
+    ch = [23.3, 16.4, 10.8, 9.3, 19.8, 20.7]
+    assert np.mean(ch[2:]) < np.mean(ch[:2])  # the old average test passes
+    v = {x.id: x for x in bf.claims(_res(ch=ch))}["torques_fz_match_better"]
+    assert v.verdict == "fails" and "Ty" in v.reason and "Tz" in v.reason and "Fz" not in v.reason
+
+
+def test_a_curve_that_never_rose_does_not_saturate():
+    flat = {1: (0.971, 0.972, 0.970), 2: (0.973, 0.972, 0.974), 4: (0.973, 0.974, 0.972), 8: (0.970, 0.971, 0.97)}
+    got = _verdicts(_res(mlp_sweep=flat))
+    assert got["mlp_saturates"] == "fails" and got["shallow_mlp_fits_poorly"] == "fails"
+
+
+def test_a_capped_sweep_decides_no_depth_claim():
+    vs = {v.id: v for v in bf.claims(_res(capped=True))}
+    for cid in ("mlp_saturates", "shallow_mlp_fits_poorly", "lstm_declines_with_depth"):
+        assert vs[cid].verdict == "untestable" and "cap of 40 epochs" in vs[cid].reason, cid
+    assert vs["mlp_accuracy"].verdict == "holds"
+
+
+def test_one_sweep_seed_never_holds():
+    res = _res()
+    for r in res["sweep"]:
+        r["val_acc"], r["stopped_early"] = r["val_acc"][:1], [1]
+    got = _verdicts(res)
+    assert all(got[c] != "holds" for c in ("mlp_saturates", "shallow_mlp_fits_poorly", "lstm_declines_with_depth"))
+
+
+def test_speed_is_counted_work_not_wall_time():
+    """Cheaper epochs do not win when they take many more of them; no measured cost, no verdict;
+    the verdict follows from the numbers alone, so the same numbers give the same verdict."""
+    slow = _res(mlp_epochs=(300, 300, 300), lstm_epochs=(20, 22, 21), cost=(0.05, 0.5))
+    assert _verdicts(slow)["mlp_trains_faster"] == "fails"
+    none = _res()
+    none["epoch_cost_s"] = None
+    assert _verdicts(none)["mlp_trains_faster"] == "untestable"
+    assert _verdicts(_res()) == _verdicts(_res())
+
+
+def test_filter_gain_needs_its_size_for_holds_and_eq10_its_factor():
+    small = _verdicts(_res(raw_acc=(0.96, 0.962, 0.961), before=(2.0, 2.1, 2.05)))
+    assert small["filter_improves_accuracy"] == "partial"  # better, but by ~1.5 points, not ~15
+    assert small["eq10_cuts_deviation"] == "partial"       # ~2-fold: the direction, not 3-fold
+
+
+def test_ci_like_numbers_come_out_untestable_not_failing():
+    """A ci sweep (capped, no MLP beyond 4 layers) and a missing quantity: untestable, and no NaN."""
+    import json
+
+    res = _res(capped=True, mlp_sweep={1: (0.5, 0.6, 0.55), 4: (0.6, 0.62, 0.61)})
+    res["epoch_cost_s"] = {"MLP": float("nan"), "LSTM": 0.5}
+    vs = {v.id: v for v in bf.claims(res)}
+    assert vs["mlp_saturates"].verdict == "untestable" and vs["mlp_trains_faster"].verdict == "untestable"
+    json.dumps([v.row() for v in vs.values()], allow_nan=False)
 
 
 def test_metrics_keep_no_wall_clock_and_timings_get_it():
-    fit = {"kind": "MLP", "layers": 4, "train_acc": 0.97, "train_s": 12.5, "s_per_epoch": 0.1}
-    res = {"mlp": dict(fit), "sweep": [dict(fit, layers=1, train_s=3.0), dict(fit, kind="LSTM", train_s=9.0)],
-           "label": "text"}
+    fit = {"kind": "MLP", "layers": 4, "train_acc": [0.97], "train_s": [12.5], "s_per_epoch": [0.1]}
+    res = {"mlp": dict(fit), "sweep": [dict(fit, layers=1, train_s=[3.0]), dict(fit, kind="LSTM", train_s=[9.0])],
+           "label": "text", "epoch_cost_s": {"MLP": 0.1, "LSTM": 1.0}}
     m = bf.numbers(res)
-    assert m == {"mlp": {"layers": 4, "train_acc": 0.97},
-                 "sweep": {"MLP_1": {"layers": 1, "train_acc": 0.97}, "LSTM_4": {"layers": 4, "train_acc": 0.97}}}
+    assert m == {"mlp": {"layers": 4, "train_acc": [0.97]},
+                 "sweep": {"MLP_1": {"layers": 1, "train_acc": [0.97]}, "LSTM_4": {"layers": 4, "train_acc": [0.97]}}}
     t = bf.wall_clock(res)
-    assert t == {"mlp": {"train_s": 12.5, "s_per_epoch": 0.1}, "sweep_MLP_1": {"train_s": 3.0, "s_per_epoch": 0.1},
-                 "sweep_LSTM_4": {"train_s": 9.0, "s_per_epoch": 0.1}}
+    assert t == {"mlp": {"train_s": [12.5], "s_per_epoch": [0.1]},
+                 "sweep_MLP_1": {"train_s": [3.0], "s_per_epoch": [0.1]},
+                 "sweep_LSTM_4": {"train_s": [9.0], "s_per_epoch": [0.1]}, "epoch_cost_s": {"MLP": 0.1, "LSTM": 1.0}}
+
+
+def test_claims_on_a_training_stopped_by_its_epoch_cap_are_untestable():
+    """A model trained until the cap rather than until early stopping may still be improving."""
+    res = _res()
+    res["mlp"]["stopped_early"] = [1, 0, 1]  # the second MLP seed ran into the cap
+    got = _verdicts(res)
+    for cid in ("mlp_accuracy", "mlp_ahead_of_lstm", "mlp_converges_faster", "mlp_trains_faster",
+                "filter_improves_accuracy", "eq10_cuts_deviation"):
+        assert got[cid] == "untestable", cid
+    assert got["lstm_accuracy"] == "holds" and got["vg1_above_vg2"] == "holds"  # Group 1 replays the first seed
+    res = _res()
+    res["lstm"]["stopped_early"] = [0, 0, 0]  # a capped LSTM: its epoch count is a lower bound, speed still decided
+    got = _verdicts(res)
+    assert got["lstm_accuracy"] == got["mlp_ahead_of_lstm"] == "untestable"
+    assert got["mlp_converges_faster"] == got["mlp_trains_faster"] == "holds"
+    res = _res()
+    res["mlp"]["stopped_early"] = [0, 1, 1]
+    got = _verdicts(res)
+    assert all(got[c] == "untestable" for c in ("vg1_above_vg2", "gap_small_against_random", "torques_fz_match_better",
+                                                  "vg1_above_own_floor"))

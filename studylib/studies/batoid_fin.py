@@ -9,7 +9,9 @@ Predicted ω are integrated into angles (eq. 2) and corrected by eq. 10, replaye
 and the achieved F/T compared with the target by DTW (eq. 11-12).
 
 Everything the notebook computes lives here, so it is tested: commands, data set, filtering and
-eq. 3, the models, the layer sweep, eq. 10, the validation groups and the claims.
+eq. 3, the models (``n_seeds`` seeds each) and the layer sweep, the counted training cost, eq. 10
+and its per-seed summary, the validation groups and their DTW errors, and the declared claims
+(:data:`CLAIMS`, evaluated by :mod:`studylib.claims`).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from functools import partial
 
 import numpy as np
 
+from .. import claims as claims_engine
 from .. import metrics
 from ..cache import Cache
 from ..dataset import Episodes, Windows
@@ -57,7 +60,9 @@ class Params(StudyParams):
     sweep_lstm: tuple[int, ...] = bounded(1, 200)  # LSTM layer counts of Fig. 4
     sweep_epochs: int = bounded(1, 100_000)        # maximum epochs of each sweep training
     n_repeats: int = bounded(1, 1000)              # tests of each validation group (paper: 10)
-    dtw_radius: int = bounded(1, 10_000)           # fastdtw radius (eq. 12 numbers); checked against exact DTW
+    dtw_radius: int = bounded(1, 10_000)           # fastdtw radius (beside eq. 12's exact DTW, as a check)
+    n_seeds: int = bounded(2, 100)                 # training seeds of each compared model (paper: not stated)
+    sweep_seeds: int = bounded(1, 100)             # training seeds of each layer-sweep cell
 
     def check(self):
         if sum(self.split) != self.n_experiments:
@@ -71,19 +76,11 @@ class Params(StudyParams):
 
 PROFILES = {
     "ci": dict(n_experiments=5, seqs_per_experiment=2, n_flaps=11, pause_s=0.5, split=(3, 1, 1), epochs=25,
-               patience=10, sweep_mlp=(1, 4), sweep_lstm=(1, 2), sweep_epochs=3, n_repeats=2, progress=False),
-    "paper": dict(epochs=1000, sweep_mlp=(1, 2, 3, 4, 5, 6, 8, 10, 15, 20, 30, 40, 50),
+               patience=10, sweep_mlp=(1, 4), sweep_lstm=(1, 2), sweep_epochs=3, n_repeats=2, n_seeds=2,
+               progress=False),
+    "paper": dict(epochs=1000, sweep_seeds=3, sweep_mlp=(1, 2, 3, 4, 5, 6, 8, 10, 15, 20, 30, 40, 50),
                   sweep_lstm=(1, 2, 3, 4, 5, 6, 8, 10), sweep_epochs=1000),
 }
-
-STUDY = Study(
-    name=NAME,
-    title="DNN inverse model of a batoid-inspired soft fin, validated by replay and DTW",
-    citation="DNN-based Predictive model for a Batoid-inspired Soft Robot; "
-             "shared/seeds/02_batoid_soft_robot_dnn.txt",
-    params=Params,
-    profiles=PROFILES,
-)
 
 
 # -- commands (section II.B, eqs. 1-2) ----------------------------------------------------------
@@ -190,24 +187,39 @@ def split(win: Windows, P: Params) -> Split:
 
 
 # -- models (section IV.B-C) ----------------------------------------------------------------------
-def train_config(P: Params, epochs: int, desc: str) -> TrainConfig:
-    return TrainConfig(epochs=epochs, batch_size=P.batch_size, lr=P.lr, patience=P.patience, seed=P.seed,
-                       progress=P.progress, desc=desc)
+def train_config(P: Params, epochs: int, desc: str, seed: int | None = None) -> TrainConfig:
+    return TrainConfig(epochs=epochs, batch_size=P.batch_size, lr=P.lr, patience=P.patience,
+                       seed=P.seed if seed is None else seed, progress=P.progress, desc=desc)
 
 
-def make_model(kind: str, layers: int, P: Params, epochs: int):
+def training_seeds(P: Params) -> tuple[int, ...]:
+    """The seeds of each compared model (``n_seeds`` of them, the first ``P.seed``)."""
+    return tuple(P.seed + k for k in range(P.n_seeds))
+
+
+def sweep_training_seeds(P: Params) -> tuple[int, ...]:
+    """The seeds of each layer-sweep cell (``sweep_seeds`` of them, the first ``P.seed``)."""
+    return tuple(P.seed + k for k in range(P.sweep_seeds))
+
+
+def make_model(kind: str, layers: int, P: Params, epochs: int, seed: int | None = None, seeds=None):
     """The paper's MLP (flattened window, ReLU) or LSTM, MAE loss, with eq. 3 inputs (no re-scaling).
 
+    ``seed`` (default ``P.seed``) fixes the initial weights and the shuffling; an MLP given
+    ``seeds`` trains those seeds together (one seed-batched network, each seed as its own fit).
     ω (±250 deg/s) is z-scored for training and predictions mapped back (``scale_y``): the paper
     does not say how its label was scaled; an unscaled one leaves both nets far from it after
     tens of epochs at Adam's default rate."""
-    cfg = train_config(P, epochs, f"{kind} {layers} layers")
+    seed = P.seed if seed is None else seed
+    cfg = train_config(P, epochs, f"{kind} {layers} layers", seed)
     if kind == "MLP":
         return MLPRegressor(hidden=(P.hidden,) * layers, activation="relu", scale_X=False, scale_y=True, loss="mae",
-                            config=cfg, seed=P.seed)
+                            config=cfg, seed=seed, seeds=None if seeds is None else tuple(seeds))
     if kind == "LSTM":
+        if seeds is not None:
+            raise ValueError("an LSTM trains one seed at a time")
         return LSTMRegressor(hidden=P.hidden, num_layers=layers, loss="mae", scale_X=False, scale_y=True, config=cfg,
-                             seed=P.seed)
+                             seed=seed)
     raise ValueError(f"unknown model kind {kind!r}")
 
 
@@ -215,38 +227,138 @@ def inputs(kind: str, win: Windows) -> np.ndarray:
     return win.flat() if kind == "MLP" else win.X
 
 
-def fit(kind: str, layers: int, s: Split, P: Params, epochs: int | None = None) -> dict:
-    """Train one model; its accuracies (eq. 9) on train/val/test, wall time and epochs run."""
+PARTS = ("train", "val", "test")
+
+
+def fit(kind: str, layers: int, s: Split, P: Params, epochs: int | None = None, seeds=None) -> dict:
+    """Train one configuration for each of ``seeds`` (default ``(P.seed,)``): MLP seeds together in
+    one seed-batched network, LSTM seeds one after another.
+
+    Returns ``{"summary", "pred"}``: the summary holds per-seed lists (accuracy, eq. 9, on
+    train/val/test; epochs run; best epoch; 1 where early stopping ended the training, 0 where the
+    epoch cap did) and the job's wall time; ``pred[part]`` is (seeds, windows)."""
     import torch
 
     torch.set_num_threads(1)
-    model = make_model(kind, layers, P, epochs or P.epochs)
+    seeds = tuple(int(x) for x in (seeds if seeds is not None else (P.seed,)))
+    epochs = epochs or P.epochs
+    X = {part: inputs(kind, getattr(s, part)) for part in PARTS}
     t0 = time.perf_counter()
-    model.fit(inputs(kind, s.train), s.train.y, inputs(kind, s.val), s.val.y)
+    if kind == "MLP":
+        model = make_model(kind, layers, P, epochs, seeds=seeds)
+        model.fit(X["train"], s.train.y, X["val"], s.val.y)
+        hists = list(model.histories_)
+        n_par = model.for_seed(seeds[0]).n_parameters
+        pred = {part: model.predict_all(X[part]).reshape(len(seeds), -1) for part in PARTS}
+    else:
+        hists, per = [], []
+        for seed in seeds:
+            model = make_model(kind, layers, P, epochs, seed=seed)
+            model.fit(X["train"], s.train.y, X["val"], s.val.y)
+            hists.append(model.history_)
+            per.append({part: np.asarray(model.predict(X[part]), float).ravel() for part in PARTS})
+        n_par = model.n_parameters
+        pred = {part: np.stack([p[part] for p in per]) for part in PARTS}
     wall = time.perf_counter() - t0
-    pred = {part: model.predict(inputs(kind, getattr(s, part))) for part in ("train", "val", "test")}
-    out = {"kind": kind, "layers": layers, "n_parameters": model.n_parameters, "train_s": wall,
-           "epochs_run": model.history_.epochs_run, "best_epoch": model.history_.best_epoch,
-           "s_per_epoch": wall / model.history_.epochs_run}
-    for part in pred:
-        out[f"{part}_acc"] = metrics.accuracy(pred[part], getattr(s, part).y)
-    return {"summary": out, "model": model, "pred": pred, "history": model.history_}
+    out = {"kind": kind, "layers": layers, "n_parameters": n_par, "seeds": list(seeds),
+           "epochs_run": [h.epochs_run for h in hists], "best_epoch": [h.best_epoch for h in hists],
+           "stopped_early": [int(h.stopped_early) for h in hists],
+           "train_s": [wall], "s_per_epoch": [wall / max(1, sum(h.epochs_run for h in hists) if kind == "LSTM"
+                                                       else max(h.epochs_run for h in hists))]}
+    for part in PARTS:
+        out[f"{part}_acc"] = [metrics.accuracy(p, getattr(s, part).y) for p in pred[part]]
+    return {"summary": out, "pred": pred}
 
 
-def _fit_summary_and_predictions(spec, splits: dict, P: Params):
-    kind, layers, data = spec
-    out = fit(kind, layers, splits[data], P)
-    return {"summary": out["summary"], "pred": out["pred"]}
+def merge_fits(fits: list[dict]) -> dict:
+    """One configuration's fits (e.g. an LSTM's seeds trained as separate jobs) as one: per-seed
+    lists and wall times concatenated in order, predictions stacked."""
+    first = fits[0]["summary"]
+    out = {k: (sum((f["summary"][k] for f in fits), []) if isinstance(v, list) else v) for k, v in first.items()}
+    pred = {part: np.concatenate([f["pred"][part] for f in fits]) for part in fits[0]["pred"]}
+    return {"summary": out, "pred": pred}
 
 
-def fit_models(splits: dict, P: Params, mapper=None) -> dict:
-    """The paper's two models on the filtered data and the MLP on the unfiltered data, trained
-    independently through ``mapper``: {"mlp", "lstm", "mlp_raw"} → {"summary", "pred"}."""
+@dataclass(frozen=True)
+class Job:
+    """One training job: ``role`` is "mlp", "lstm", "mlp_raw" (the compared models) or "sweep"."""
+
+    role: str
+    kind: str
+    layers: int
+    data: str          # "filtered" or "raw"
+    seeds: tuple
+    epochs: int
+
+
+def jobs(P: Params) -> list[Job]:
+    """Every training of the study, longest first so two workers finish together: the LSTM's seeds
+    one job each, then the sweep's LSTM cells (deepest first, one job a seed), then the MLPs
+    (seeds batched in one job)."""
+    seeds, sweep = training_seeds(P), sweep_training_seeds(P)
+    out = [Job("lstm", "LSTM", P.lstm_layers, "filtered", (k,), P.epochs) for k in seeds]
+    out += [Job("sweep", "LSTM", n, "filtered", (k,), P.sweep_epochs) for n in sorted(P.sweep_lstm, reverse=True)
+            for k in sweep]
+    out += [Job("mlp", "MLP", P.mlp_layers, "filtered", seeds, P.epochs),
+            Job("mlp_raw", "MLP", P.mlp_layers, "raw", seeds, P.epochs)]
+    out += [Job("sweep", "MLP", n, "filtered", sweep, P.sweep_epochs) for n in sorted(P.sweep_mlp, reverse=True)]
+    return out
+
+
+def _run_job(job: Job, splits: dict, P: Params) -> dict:
+    q = P if job.role != "sweep" else P.replace(progress=False)
+    out = fit(job.kind, job.layers, splits[job.data], q, epochs=job.epochs, seeds=job.seeds)
+    if job.role == "sweep":
+        out["pred"] = {}  # the sweep's cells need only their accuracies
+    return out
+
+
+def train_all(splits: dict, P: Params, mapper=None) -> dict:
+    """All trainings of :func:`jobs` through one ``mapper(fn, items, desc=...)`` call
+    (``studylib.parallel.map``, or a plain loop): {"mlp", "lstm", "mlp_raw"} → {"summary", "pred"}
+    (the compared models, on the filtered data but "mlp_raw"), and "sweep" → the Fig. 4 cells'
+    summaries, MLP then LSTM, by layers."""
     mapper = mapper or (lambda fn, items, desc=None: [fn(x) for x in items])
-    specs = {"mlp": ("MLP", P.mlp_layers, "filtered"), "lstm": ("LSTM", P.lstm_layers, "filtered"),
-             "mlp_raw": ("MLP", P.mlp_layers, "raw")}
-    out = mapper(partial(_fit_summary_and_predictions, splits=splits, P=P), list(specs.values()), desc="models")
-    return dict(zip(specs, out))
+    todo = jobs(P)
+    done = mapper(partial(_run_job, splits=splits, P=P), todo, desc="trainings")
+    groups: dict = {}
+    for job, out in zip(todo, done):
+        groups.setdefault((job.role, job.kind, job.layers), []).append((job.seeds, out))
+    merged = {key: merge_fits([o for _, o in sorted(v, key=lambda t: t[0])]) for key, v in groups.items()}
+    res = {role: merged[(role, kind, layers)] for role, kind, layers in
+           (("mlp", "MLP", P.mlp_layers), ("lstm", "LSTM", P.lstm_layers), ("mlp_raw", "MLP", P.mlp_layers))}
+    grids = (("MLP", P.sweep_mlp), ("LSTM", P.sweep_lstm))
+    res["sweep"] = [merged[("sweep", kind, n)]["summary"] for kind, grid in grids for n in sorted(grid)]
+    return res
+
+
+def epoch_costs(s: Split, P: Params, repeats: int = 3) -> dict:
+    """Seconds one training epoch of the chosen MLP and of the LSTM takes, measured here, in this
+    process, in turns (MLP, LSTM, MLP, ...), the minimum over ``repeats``: a one-epoch fit of each
+    on the training set with its validation pass (the build and the label scaling add a little
+    to both). The cost side of the speed claim; the epochs come from the trainings themselves."""
+    import torch
+
+    torch.set_num_threads(1)
+    q = P.replace(progress=False)
+    best = {"MLP": float("inf"), "LSTM": float("inf")}
+    for _ in range(repeats):
+        for kind, layers in (("MLP", P.mlp_layers), ("LSTM", P.lstm_layers)):
+            model = make_model(kind, layers, q, epochs=1)
+            t0 = time.perf_counter()
+            model.fit(inputs(kind, s.train), s.train.y, inputs(kind, s.val), s.val.y)
+            best[kind] = min(best[kind], time.perf_counter() - t0)
+    return best
+
+
+def multiply_adds(kind: str, layers: int, P: Params, n_channels: int = 6) -> int:
+    """Multiply-adds of one forward pass of one window: the work per sample, counted."""
+    h = P.hidden
+    if kind == "MLP":
+        sizes = [P.flap_samples * n_channels] + [h] * layers + [1]
+        return sum(a * b for a, b in zip(sizes, sizes[1:]))
+    per_step = sum(4 * h * ((n_channels if k == 0 else h) + h) for k in range(layers))
+    return P.flap_samples * per_step + h
 
 
 def band_share(signals: np.ndarray, cutoff_hz: float, fs: float = 120.0) -> np.ndarray:
@@ -255,21 +367,6 @@ def band_share(signals: np.ndarray, cutoff_hz: float, fs: float = 120.0) -> np.n
     spec = np.abs(np.fft.rfft(x, axis=1)) ** 2
     f = np.fft.rfftfreq(x.shape[1], 1 / fs)
     return spec[:, f > cutoff_hz].sum(axis=(0, 1)) / spec.sum(axis=(0, 1))
-
-
-def _sweep_one(cfg, s: Split, P: Params):
-    kind, layers = cfg
-    return fit(kind, layers, s, P.replace(progress=False), epochs=P.sweep_epochs)["summary"]
-
-
-def layer_sweep(s: Split, P: Params, mapper=None) -> list[dict]:
-    """Fig. 4: every (kind, layers) of ``sweep_mlp``/``sweep_lstm`` trained independently through
-    ``mapper(fn, items, desc=...)`` (``studylib.parallel.map``, or a plain loop)."""
-    mapper = mapper or (lambda fn, items, desc=None: [fn(x) for x in items])
-    configs = [("MLP", k) for k in P.sweep_mlp] + [("LSTM", k) for k in P.sweep_lstm]
-    return mapper(partial(_sweep_one, s=s, P=P), configs, desc="layer sweep")
-
-
 # -- positions (sections V.C-D, eqs. 2 and 10) -----------------------------------------------------
 def integrate(omega: np.ndarray, T: float) -> np.ndarray:
     """Eq. 2 solved for the angles: θ_n = 90° + T Σ_{k≤n} ω_k, for each of the N nodes."""
@@ -292,6 +389,22 @@ def position_errors(theta_true, omega_pred, T: float) -> dict:
     dev_b, dev_a = np.abs(before - theta_true), np.abs(after - theta_true)
     return {"mean_before": dev_b.mean(axis=1), "last_before": dev_b[:, -1], "mean_after": dev_a.mean(axis=1),
             "last_after": dev_a[:, -1], "theta_before": before, "theta_after": after}
+
+
+POSITION_KEYS = ("mean_before", "last_before", "mean_after", "last_after")
+
+
+def position_summary(theta_true: np.ndarray, omega_pred: np.ndarray, T: float) -> tuple[dict, dict]:
+    """Sections V.C-D for every MLP seed: ``omega_pred`` is (seeds, sequences · flaps), the test
+    windows in order. Returns ({"positions": the means over the test sequences, one per seed,
+    "positions_first": the first seed's first sequence (Fig. 6)}, the first seed's
+    :func:`position_errors` for the figure and the replay)."""
+    theta_true = np.atleast_2d(theta_true)
+    omega = np.asarray(omega_pred, float).reshape(-1, *theta_true.shape)
+    per = [position_errors(theta_true, om, T) for om in omega]
+    summary = {"positions": {k: [float(np.mean(p[k])) for p in per] for k in POSITION_KEYS},
+               "positions_first": {k: float(per[0][k][0]) for k in POSITION_KEYS}}
+    return summary, per[0]
 
 
 # -- validation (section V.E, eqs. 11-12) ---------------------------------------------------------
@@ -343,20 +456,46 @@ def dtw_errors(target: np.ndarray, achieved: np.ndarray, span: np.ndarray, radiu
     return out
 
 
-def group_errors(targets, achieved, span, radius) -> list[dict]:
-    return [dtw_errors(t, a, span, radius) for t, a in zip(targets, achieved)]
+def _pair_errors(pair, span, radius):
+    target, achieved = pair
+    return dtw_errors(target, achieved, span, radius)
+
+
+GROUPS = ("vg1", "vg2", "vg1_floor")
+
+
+def validation_errors(target: np.ndarray, filt: dict, span: np.ndarray, P: Params, mapper=None) -> dict:
+    """Eq. 12 for every test of the three groups, the pairs through ``mapper`` (fastdtw is pure
+    Python): Group 1 and its floor against ``target``, Group 2's test2 against its test1.
+    Returns :func:`summarise_groups` of them."""
+    mapper = mapper or (lambda fn, items, desc=None: [fn(x) for x in items])
+    pairs = {"vg1": [(target, a) for a in filt["vg1"]],
+             "vg2": list(zip(filt["vg2_test1"], filt["vg2_test2"])),
+             "vg1_floor": [(target, a) for a in filt["vg1_floor"]]}
+    flat = [p for g in GROUPS for p in pairs[g]]
+    errs = mapper(partial(_pair_errors, span=span, radius=P.dtw_radius), flat, desc="DTW")
+    out, i = {}, 0
+    for g in GROUPS:
+        out[g] = errs[i:i + len(pairs[g])]
+        i += len(pairs[g])
+    return summarise_groups(out["vg1"], out["vg2"], out["vg1_floor"])
 
 
 def summarise_groups(g1: list[dict], g2: list[dict], floor: list[dict]) -> dict:
+    """Per group, eq. 12 by exact DTW (eq. 11 is the minimum over all warping paths): every test's
+    overall and per-channel error and their means; fastdtw's overall errors beside them, and how
+    far fastdtw lies from exact over all pairs of Groups 1 and 2."""
     def arr(g, method, key):
         return np.array([e[method][key] for e in g])
 
     out = {}
     for name, g in (("vg1", g1), ("vg2", g2), ("vg1_floor", floor)):
-        out[name] = {"overall": arr(g, "fast", "overall").tolist(),
-                     "channels_mean": arr(g, "fast", "channels").mean(axis=0).tolist(),
-                     "overall_mean": float(arr(g, "fast", "overall").mean()),
-                     "overall_mean_exact": float(arr(g, "exact", "overall").mean())}
+        out[name] = {"overall": arr(g, "exact", "overall").tolist(),
+                     "channels": arr(g, "exact", "channels").tolist(),
+                     "channels_mean": arr(g, "exact", "channels").mean(axis=0).tolist(),
+                     "overall_mean": float(arr(g, "exact", "overall").mean()),
+                     "overall_fast": arr(g, "fast", "overall").tolist(),
+                     "overall_mean_fast": float(arr(g, "fast", "overall").mean())}
     fast = np.concatenate([np.c_[arr(g, "fast", "channels"), arr(g, "fast", "overall")] for g in (g1, g2)])
     exact = np.concatenate([np.c_[arr(g, "exact", "channels"), arr(g, "exact", "overall")] for g in (g1, g2)])
     rel = (fast - exact) / exact
@@ -368,124 +507,241 @@ def summarise_groups(g1: list[dict], g2: list[dict], floor: list[dict]) -> dict:
 # -- the scorecard ----------------------------------------------------------------------------
 PAPER = {"mlp_acc": 0.968, "lstm_acc": 0.957, "filter_gain": 0.15, "mean_before": 6.54, "mean_after": 1.04,
          "last_before": 12.63, "saturation_layers": 5}
-# Thresholds that decide "holds", fixed before any run (see the notebook's §8).
-ACC_FLOOR = 0.95          # "both above 95 %"
-SATURATION_PP = 0.01      # beyond 4 hidden layers the MLP's best validation accuracy gains < 1 point
-DECLINE_PP = 0.01         # the LSTM's deepest validation accuracy is > 1 point below its shallowest
-CUT_FACTOR = 3.0          # eq. 10 cuts the mean deviation at least 3-fold ("several-fold")
-GAP_OVER_RANDOM = 1.0     # (VG1 − VG2) / VG2 at most 1: the gap is small against the random error
+# The claims' tests, fixed in this module before any run, each from the paper's words (section quoted).
+ACC_FLOOR = 0.95     # §V.A reports 96.8 % (MLP) and 95.7 % (LSTM): both networks above 95 %
+TOL_PP = 0.01        # depth claims (§V.A-B, Fig. 4): a change under one accuracy point is "not significant";
+#                      the paper reports its MLP-LSTM gap of 1.1 points as a difference worth stating
+KNEE = 4             # §V.A "more than three" hidden layers are stable; §V.B "saturates after 5 layers",
+#                      counting the output as the paper does for its 4-hidden-layer 174-100-100-100-100-1 net
+FILTER_GAIN = 0.075  # §IV.A "improves model accuracy by about 15%": at least half of those 15 points
+CUT_FACTOR = 3.0     # §V.D "significantly improved", 6.54° → 1.04° (6.3-fold) in Fig. 6: at least 3-fold
+SHARE_MAX = 0.5      # §V.E "a relatively small proportion of the total error": less than half of it
+
+CLAIMS = (
+    claims_engine.Threshold(
+        "mlp_accuracy", "The MLP's test accuracy (eq. 9) is above 95 %", paper_value=PAPER["mlp_acc"],
+        op=">", threshold=ACC_FLOOR),
+    claims_engine.Threshold(
+        "lstm_accuracy", "The LSTM's test accuracy (eq. 9) is above 95 %", paper_value=PAPER["lstm_acc"],
+        op=">", threshold=ACC_FLOOR),
+    claims_engine.Order(
+        "mlp_ahead_of_lstm", "The MLP is more accurate than the LSTM on the test set (eq. 9)",
+        paper_value=[PAPER["mlp_acc"], PAPER["lstm_acc"]], names=("MLP", "LSTM"), descending=True),
+    claims_engine.Order(
+        "mlp_converges_faster", "The MLP converges faster than the LSTM: fewer epochs until early stopping "
+        "(patience 30) ends its training", paper_value="faster convergence (§V.A)", names=("MLP", "LSTM")),
+    claims_engine.Order(
+        "mlp_trains_faster", "The MLP's training takes less time than the LSTM's: its epochs to the stopping "
+        "rule times the cost of one epoch, measured in turns in one process",
+        paper_value="shorter training time (§V.A, Fig. 4a)", names=("MLP", "LSTM")),
+    claims_engine.Trend(
+        "mlp_saturates", f"MLP validation accuracy rises (more than a point) up to {KNEE} hidden layers, then "
+        "stays within a point of it (saturates)", paper_value="saturates after 5 layers (§V.B)",
+        shape="levels_off", direction="increasing", knee=KNEE, tol=TOL_PP, relative=False),
+    claims_engine.Every(
+        "shallow_mlp_fits_poorly", f"MLPs of one and of two hidden layers fit poorly: each one's validation "
+        f"accuracy is more than a point below the {KNEE}-layer MLP's", paper_value="1-2 layers fit poorly (§V.A)",
+        op=">", threshold=TOL_PP, direction=0.0),
+    claims_engine.Trend(
+        "lstm_declines_with_depth", "LSTM validation accuracy falls with depth: more than a point lower at the "
+        "deepest sweep point than at the shallowest", paper_value="decreases rapidly (§V.A)",
+        shape="decreasing", tol=TOL_PP, relative=False),
+    claims_engine.Order(
+        "filter_improves_accuracy", "The 30 Hz low-pass improves the MLP's test accuracy by about 15 % "
+        f"(by at least {100 * FILTER_GAIN:g} points)", paper_value=PAPER["filter_gain"],
+        names=("filtered", "unfiltered"), descending=True, margin=FILTER_GAIN),
+    claims_engine.Order(
+        "eq10_cuts_deviation", f"Eq. 10 cuts the mean angle deviation at least {CUT_FACTOR:.0f}-fold",
+        paper_value=[PAPER["mean_after"], PAPER["mean_before"]], names=("after", "before"),
+        margin=CUT_FACTOR - 1, relative=True),
+    claims_engine.Order(
+        "vg1_above_vg2", "Validation Group 1's DTW error (eq. 12) is above Group 2's (Fig. 8)",
+        paper_value="VG1 > VG2 (Fig. 8)", names=("VG1", "VG2"), descending=True),
+    claims_engine.Band(
+        "gap_small_against_random", "The command error, VG1 − VG2, is a small share (under half) of the total "
+        "error VG1", paper_value="a relatively small proportion (§V.E)", lo=0.0, hi=SHARE_MAX),
+    claims_engine.Every(
+        "torques_fz_match_better", "In both validation groups each of F_z, T_x, T_y and T_z matches its target "
+        "better than F_x and F_y do (eq. 12 per channel)", paper_value="Tx, Ty, Tz, Fz better (§V.E)",
+        op="<", threshold=0.0),
+    claims_engine.Order(
+        "vg1_above_own_floor", "Beyond the paper: on Group 1's own sequence, the predicted input's DTW error is "
+        "above that of the sequence's true input replayed (the command error resolved on one sequence)",
+        beyond=True, names=("VG1", "true input"), descending=True),
+)
+_C = {c.id: c for c in CLAIMS}
+STUDY = Study(
+    name=NAME,
+    title="DNN inverse model of a batoid-inspired soft fin, validated by replay and DTW",
+    citation="DNN-based Predictive model for a Batoid-inspired Soft Robot; "
+             "shared/seeds/02_batoid_soft_robot_dnn.txt",
+    params=Params,
+    profiles=PROFILES,
+    claims=CLAIMS,
+)
 
 
-def claims(res: dict) -> list[dict]:
-    """The paper's headline claims from the notebook's numbers: paper value, ours, holds, note."""
+def _undecidable(claim, why: str, ours=None, note: str = ""):
+    """The claim as untestable, with the reason our data cannot decide it."""
+    return claim._untestable(why, ours, note)
+
+
+def _unless_capped(verdict, capped: list, cap: int, what: str = "training"):
+    """``verdict``, or untestable (keeping its numbers) when a training it rests on ran into its
+    epoch cap: the paper's networks are trained until early stopping ends them (§V.B), and one
+    stopped by the cap may still be improving."""
+    if not capped:
+        return verdict
+    one = len(capped) == 1
+    trained = "it is not a trained network" if one else "they are not trained networks"
+    why = (f"the {what} of {', '.join(capped)} ran into {'its' if one else 'their'} cap of {cap} epochs before "
+           f"early stopping ended {'it' if one else 'them'}, so {trained} in the paper's sense")
+    return _undecidable(verdict.claim, why, verdict.ours, verdict.note)
+
+
+def _capped(**models) -> list:
+    """The names of the models (fit summaries) of which some seed's training hit the epoch cap."""
+    return [name for name, m in models.items() if not all(m["stopped_early"])]
+
+
+def _pct(xs) -> str:
+    return ", ".join(f"{100 * x:.2f}" for x in xs)
+
+
+def _sweep_claims(res: dict) -> list:
+    """Fig. 4's three claims on the layer sweep (validation accuracy, per seed)."""
+    cap = res["sweep_epochs"]
+    sw = {kind: {r["layers"]: r["val_acc"] for r in res["sweep"] if r["kind"] == kind} for kind in ("MLP", "LSTM")}
+    capped = {kind: [f"{r['layers']} layers" for r in res["sweep"]
+                     if r["kind"] == kind and not all(r["stopped_early"])] for kind in ("MLP", "LSTM")}
+    notes = {kind: f"{kind} validation accuracy by hidden layers (per seed): "
+                   + "; ".join(f"{k}: {_pct(v)} %" for k, v in sw[kind].items()) + "." for kind in sw}
+    m_sw, l_sw = sw["MLP"], sw["LSTM"]
+    out = [_C["mlp_saturates"].evaluate(m_sw, note=notes["MLP"])]
+    shallow = _C["shallow_mlp_fits_poorly"]
+    gaps = {f"{k} layer{'s' if k > 1 else ''}": list(np.subtract(m_sw[KNEE], m_sw[k]))
+            for k in (1, 2) if k in m_sw and KNEE in m_sw}
+    if KNEE not in m_sw or not gaps:
+        means = {str(k): round(float(np.mean(v)), 4) for k, v in m_sw.items()}
+        out.append(_undecidable(shallow, f"the sweep lacks the {KNEE}-layer MLP or MLPs of one or two layers",
+                                means, notes["MLP"]))
+    else:
+        out.append(shallow.evaluate(gaps, note=f"Values: the {KNEE}-layer MLP's validation accuracy minus each "
+                                                f"shallow one's, paired by seed. {notes['MLP']}"))
+    out.append(_C["lstm_declines_with_depth"].evaluate(l_sw, note=notes["LSTM"]))
+    kinds = ("MLP", "MLP", "LSTM")
+    return [_unless_capped(v, capped[k], cap, f"{k} sweep training") for v, k in zip(out, kinds)]
+
+
+def claims(res: dict) -> list:
+    """The declared claims evaluated on the notebook's numbers (per-seed lists for the trained
+    models, per-test lists for the validation groups): one engine Verdict each. A claim resting
+    on a training that ran into its epoch cap comes out untestable (see :func:`_unless_capped`)."""
     mlp, lstm, raw = res["mlp"], res["lstm"], res["mlp_raw"]
+    cap = res["epochs"]
+    n = len(mlp["seeds"])
     out = []
-    for key, m, paper in (("mlp", mlp, PAPER["mlp_acc"]), ("lstm", lstm, PAPER["lstm_acc"])):
-        out.append(dict(id=f"{key}_accuracy", claim=f"The {key.upper()}'s test accuracy (eq. 9) is above 95 %",
-                        paper_value=paper, ours=round(m["test_acc"], 4), holds=m["test_acc"] > ACC_FLOOR,
-                        note="" if m["test_acc"] > ACC_FLOOR else
-                        f"Our {key.upper()} reaches {m['test_acc']:.1%} after {m['epochs_run']} epochs."))
-    out.append(dict(id="mlp_ahead_of_lstm", claim="The MLP is more accurate than the LSTM on the test set",
-                    paper_value=[PAPER["mlp_acc"], PAPER["lstm_acc"]],
-                    ours=[round(mlp["test_acc"], 4), round(lstm["test_acc"], 4)],
-                    holds=mlp["test_acc"] > lstm["test_acc"], note="Values: [MLP, LSTM] test accuracy."))
-    out.append(dict(id="mlp_trains_faster", claim="The MLP trains faster than the LSTM (wall time to early stop)",
-                    paper_value="faster (Fig. 4a)", ours=[round(mlp["train_s"], 2), round(lstm["train_s"], 2)],
-                    holds=mlp["train_s"] < lstm["train_s"],
-                    note=f"Values: [MLP, LSTM] s; per epoch {mlp['s_per_epoch']:.3f} vs {lstm['s_per_epoch']:.3f} s."))
-    sw = res["sweep"]
-    m_sw = {r["layers"]: r["val_acc"] for r in sw if r["kind"] == "MLP"}
-    l_sw = {r["layers"]: r["val_acc"] for r in sw if r["kind"] == "LSTM"}
-    ref = max((k for k in m_sw if k <= 4), default=min(m_sw))
-    deeper = [m_sw[k] for k in m_sw if k > ref]
-    gain = (max(deeper) - m_sw[ref]) if deeper else float("nan")
-    out.append(dict(id="mlp_saturates",
-                    claim=f"MLP validation accuracy saturates: more than {ref} hidden layers gain under "
-                          f"{SATURATION_PP:.0%} point",
-                    paper_value="saturates after ~5 layers", ours=round(gain, 4),
-                    holds=bool(deeper) and gain < SATURATION_PP,
-                    note=f"Best deeper minus {ref}-layer validation accuracy; by layers: "
-                         + ", ".join(f"{k}: {v:.3f}" for k, v in m_sw.items())))
-    shallow = min(m_sw)
-    short = max(m_sw.values()) - m_sw[shallow]
-    out.append(dict(id="shallow_mlp_fits_poorly",
-                    claim=f"An MLP with {shallow} hidden layer(s) fits poorly: its validation accuracy is more "
-                          f"than {SATURATION_PP:.0%} point below the best depth's",
-                    paper_value="1-2 layers fit poorly", ours=round(short, 4), holds=short > SATURATION_PP,
-                    note=f"Best minus {shallow}-layer validation accuracy."
-                         + ("" if short > SATURATION_PP else
-                            " On our plant one hidden layer of 100 units already fits ω within a point of the "
-                            "best: the map from a flap's F/T to its ω is simpler here than on the robot.")))
-    lo, hi = min(l_sw), max(l_sw)
-    drop = l_sw[lo] - l_sw[hi]
-    out.append(dict(id="lstm_declines_with_depth",
-                    claim=f"LSTM validation accuracy falls as layers are added ({lo} → {hi} layers, "
-                          f"drop > {DECLINE_PP:.0%} point)",
-                    paper_value="decreases rapidly", ours=round(drop, 4), holds=drop > DECLINE_PP,
-                    note="By layers: " + ", ".join(f"{k}: {v:.3f}" for k, v in l_sw.items())
-                         + f". Each sweep training had at most {res['sweep_epochs']} epochs."
-                         + ("" if drop > DECLINE_PP else
-                            " The trend may point downwards but stays within a point on our plant: deeper "
-                            "LSTMs train slower per epoch yet reach nearly the same accuracy.")))
-    gain_f = mlp["test_acc"] - raw["test_acc"]
-    out.append(dict(id="filter_improves_accuracy", claim="The 30 Hz low-pass improves the MLP's test accuracy",
-                    paper_value=PAPER["filter_gain"], ours=round(gain_f, 4), holds=gain_f > 0,
-                    note=f"Accuracy filtered {mlp['test_acc']:.1%} vs unfiltered {raw['test_acc']:.1%} "
-                         "(difference in accuracy; the paper says 'about 15 %')."
-                         + ("" if gain_f > 0 else
-                            f" Above {res['cutoff_hz']:g} Hz lie {100 * res['raw_band_share']:.1f} % of the recorded "
-                            f"F/T power but already {100 * res['clean_band_share']:.1f} % of the noise-free F/T's "
-                            "(means over channels): our sensor noise, fixed before any run, is weak next to the "
-                            "plant's own fast content, much weaker than the paper's Fig. 3 shows. The filter "
-                            "mostly reshapes the short inertial transients of the servo's speed reversals, which "
-                            "carry the change of ω: the brick-wall FFT cut rings (Gibbs) around them, visible in "
-                            "Fig. 3b, d. That this costs the accuracy is our reading, not tested separately.")))
-    pos = res["positions"]
-    ratio = pos["mean_before"] / max(pos["mean_after"], 1e-12)
-    out.append(dict(id="eq10_cuts_deviation",
-                    claim=f"Eq. 10 cuts the mean angle deviation at least {CUT_FACTOR:.0f}-fold",
-                    paper_value=[PAPER["mean_before"], PAPER["mean_after"], PAPER["last_before"]],
-                    ours=[round(pos["mean_before"], 3), round(pos["mean_after"], 3), round(pos["last_before"], 3)],
-                    holds=ratio >= CUT_FACTOR,
-                    note=f"Values: [mean before, mean after, last node before] deg, mean over the test "
-                         f"sequences; ratio {ratio:.1f}. First test sequence (Fig. 6): "
-                         f"{res['positions_first']['mean_before']:.2f} → {res['positions_first']['mean_after']:.2f}°, "
-                         f"last node {res['positions_first']['last_before']:.2f}°."
-                         + ("" if ratio >= CUT_FACTOR else
-                            " Our ω errors are not a pure drift: eq. 10 removes the end error, but the "
-                            "deviations of the middle nodes (a random walk) partly remain.")))
+    for key, m in (("mlp", mlp), ("lstm", lstm)):
+        v = _C[f"{key}_accuracy"].evaluate(
+            m["test_acc"], note=f"Test accuracy per seed {_pct(m['test_acc'])} %, after "
+                                f"{', '.join(map(str, m['epochs_run']))} epochs.")
+        out.append(_unless_capped(v, _capped(**{key.upper(): m}), cap))
+    out.append(_unless_capped(_C["mlp_ahead_of_lstm"].evaluate(
+        {"MLP": mlp["test_acc"], "LSTM": lstm["test_acc"]},
+        note=f"Test accuracy on one test set, {n} seeds each, paired by seed."), _capped(MLP=mlp, LSTM=lstm), cap))
+    # speed: a capped LSTM's count is a lower bound, which only makes the claim harder; a capped MLP's is not
+    lower = (f" The LSTM reached the cap of {cap} epochs in some seed: its count is a lower bound."
+             if _capped(LSTM=lstm) else "")
+    out.append(_unless_capped(_C["mlp_converges_faster"].evaluate(
+        {"MLP": mlp["epochs_run"], "LSTM": lstm["epochs_run"]},
+        note=f"Epochs run per seed, MLP {mlp['epochs_run']}, LSTM {lstm['epochs_run']}; best epochs "
+             f"{[b + 1 for b in mlp['best_epoch']]} vs {[b + 1 for b in lstm['best_epoch']]}.{lower}"),
+        _capped(MLP=mlp), cap))
+    cost = res.get("epoch_cost_s") or {}
+    c_m, c_l = cost.get("MLP"), cost.get("LSTM")
+    work = res.get("multiply_adds", {})
+    times = ({"MLP": None, "LSTM": None} if c_m is None or c_l is None else
+             {"MLP": [e * c_m for e in mlp["epochs_run"]], "LSTM": [e * c_l for e in lstm["epochs_run"]]})
+    out.append(_unless_capped(_C["mlp_trains_faster"].evaluate(
+        times, note=("The per-epoch costs were not measured." if times["MLP"] is None else
+                     f"Seconds, per seed: epochs run × one epoch's cost, {c_m:.3f} s (MLP) and {c_l:.3f} s (LSTM), "
+                     "the minimum of 3 one-epoch fits each, taken in turns in the notebook's process. Counted work per "
+                     f"window, one forward pass: {work.get('MLP', 0):,} vs {work.get('LSTM', 0):,} "
+                     f"multiply-adds.{lower}")), _capped(MLP=mlp), cap))
+
+    out += _sweep_claims(res)
+
+    gain = np.subtract(mlp["test_acc"], raw["test_acc"])
+    out.append(_unless_capped(_C["filter_improves_accuracy"].evaluate(
+        {"filtered": mlp["test_acc"], "unfiltered": raw["test_acc"]},
+        note=f"Test accuracy, paired by seed; gain per seed {_pct(gain)} points (the paper's 'about 15 %' read as "
+             "points of accuracy; at 97 % a relative reading gives nearly the same)."
+             + ("" if np.mean(gain) > 0 else
+                f" Above {res['cutoff_hz']:g} Hz lie {100 * res['raw_band_share']:.1f} % of the recorded "
+                f"F/T power but already {100 * res['clean_band_share']:.1f} % of the noise-free F/T's "
+                "(means over channels): our sensor noise, fixed before any run, is weak next to the "
+                "plant's own fast content, much weaker than the paper's Fig. 3 shows. The filter "
+                "mostly reshapes the short inertial transients of the servo's speed reversals, which "
+                "carry the change of ω: the brick-wall FFT cut rings (Gibbs) around them, visible in "
+                "Fig. 3b, d. That this costs the accuracy is our reading, not tested separately.")),
+        _capped(MLP=mlp, **{"unfiltered MLP": raw}), cap))
+
+    pos, first = res["positions"], res["positions_first"]
+    ratio = np.divide(pos["mean_before"], pos["mean_after"])
+    out.append(_unless_capped(_C["eq10_cuts_deviation"].evaluate(
+        {"after": pos["mean_after"], "before": pos["mean_before"]},
+        note=f"Mean deviation (deg) over the test sequences, per MLP seed: before {_list(pos['mean_before'])}, "
+             f"after {_list(pos['mean_after'])} (ratios {_list(ratio, 1)}); last node before "
+             f"{_list(pos['last_before'])}. The paper's numbers are one sequence's (Fig. 6); our first test "
+             f"sequence: {first['mean_before']:.2f} → {first['mean_after']:.2f}°, last node "
+             f"{first['last_before']:.2f}°."
+             + ("" if np.mean(ratio) >= CUT_FACTOR else
+                " Our ω errors are not a pure drift: eq. 10 removes the end error, but the "
+                "deviations of the middle nodes (a random walk) partly remain.")), _capped(MLP=mlp), cap))
+
+    # Group 1 replays the first MLP seed's commands: its claims rest on that training
+    first_mlp = {k: (v[:1] if isinstance(v, list) else v) for k, v in mlp.items()}
+    capped_vg = _capped(**{"first MLP seed": first_mlp})
     v = res["validation"]
-    g1, g2 = v["vg1"]["overall_mean"], v["vg2"]["overall_mean"]
-    g0 = v["vg1_floor"]["overall_mean"]
-    out.append(dict(id="vg1_above_vg2", claim="Validation Group 1's DTW error is above Group 2's (eq. 12, mean of tests)",
-                    paper_value="VG1 > VG2 (Fig. 8)", ours=[round(g1, 2), round(g2, 2)], holds=g1 > g2,
-                    note="Values: [VG1, VG2] % over all channels scaled by their eq. 3 range (fastdtw; exact "
-                         f"DTW {v['vg1']['overall_mean_exact']:.2f} vs {v['vg2']['overall_mean_exact']:.2f}). "
-                         f"The Group 1 sequence replayed with its true commands gives {g0:.2f} %"
-                         + ("." if g1 > g2 else
-                            ": the groups use different sequences (as in the paper) and one sequence's random "
-                            "error differs from another's by more than the command error adds; against its "
-                            f"own floor the predicted input adds {g1 - g0:+.2f} points.")))
-    gap = (g1 - g2) / g2
-    out.append(dict(id="gap_small_against_random",
-                    claim="The gap VG1 − VG2 (command error) is small against VG2 (random error)",
-                    paper_value="small share of the total", ours=round(gap, 3), holds=gap <= GAP_OVER_RANDOM,
-                    note=f"(VG1 − VG2) / VG2; holds at most {GAP_OVER_RANDOM}."
-                         + (" Negative: Group 1 lies below Group 2 (see vg1_above_vg2), so the command error is "
-                            "not resolved at all against the random error." if gap < 0 else "")))
-    ch = np.mean([v["vg1"]["channels_mean"], v["vg2"]["channels_mean"]], axis=0)
-    good = float(np.mean([ch[2], ch[3], ch[4], ch[5]]))
-    poor = float(np.mean([ch[0], ch[1]]))
-    out.append(dict(id="torques_fz_match_better",
-                    claim="Torques and F_z match their targets better than F_x and F_y (eq. 12 per channel)",
-                    paper_value="Tx, Ty, Tz, Fz better", ours=[round(good, 2), round(poor, 2)], holds=good < poor,
-                    note="Values: mean % of [Fz, Tx, Ty, Tz] vs [Fx, Fy], both groups; per channel "
-                         + ", ".join(f"{c} {e:.1f}" for c, e in zip(CHANNELS, ch))))
+    q = {g: claims_engine.quantity(v[g]["overall"]) for g in GROUPS}  # groups unpaired: their own tests
+    tests = (f"Intervals over the {len(v['vg1']['overall'])} tests of each group (each in a new tank state; "
+             "Group 1 replays the first MLP seed's commands, as the paper replays its one model's), not over seeds.")
+    g1, g2, g0 = (v[g]["overall_mean"] for g in GROUPS)
+    out.append(_unless_capped(_C["vg1_above_vg2"].evaluate(
+        {"VG1": q["vg1"], "VG2": q["vg2"]},
+        note=f"Mean eq. 12 error over all channels scaled by their eq. 3 range, exact DTW: {g1:.2f} vs {g2:.2f} % "
+             f"(fastdtw {v['vg1']['overall_mean_fast']:.2f} vs {v['vg2']['overall_mean_fast']:.2f}). {tests} The "
+             "groups use different sequences, as in the paper, so their random errors differ too."), capped_vg, cap))
+    d = claims_engine.difference(q["vg1"], q["vg2"], relative=True)  # VG2 / VG1 − 1
+    share = claims_engine.Quantity(-d.mean, -d.hi, -d.lo, d.n)       # (VG1 − VG2) / VG1
+    out.append(_unless_capped(_C["gap_small_against_random"].evaluate(
+        share, note=f"Values: (VG1 − VG2) / VG1 with {g1:.2f} and {g2:.2f} %; interval from the two groups' "
+                    f"intervals{'' if share.finite else ' (unbounded: the interval of VG1 reaches zero)'}. {tests}"
+                    + (" Negative: Group 1 lies below Group 2, so the gap does not measure a command error; it "
+                       "is the difference between two sequences' random errors." if share.mean < 0 else "")),
+        capped_vg, cap))
+    items, means = {}, []
+    for g, label in (("vg1", "VG1"), ("vg2", "VG2")):
+        ch = np.asarray(v[g]["channels"])
+        worst_f = np.minimum(ch[:, 0], ch[:, 1])  # better than F_x and F_y: below the smaller of the two
+        for j in (2, 3, 4, 5):
+            items[f"{label} {CHANNELS[j]}"] = list(ch[:, j] - worst_f)
+        means.append(f"{label} " + ", ".join(f"{c} {e:.1f}" for c, e in zip(CHANNELS, v[g]["channels_mean"])))
+    out.append(_unless_capped(_C["torques_fz_match_better"].evaluate(
+        items, note="Values: each channel's eq. 12 error minus the smaller of F_x's and F_y's in the same test "
+                    f"(percentage points; below 0 is better). Means per channel (%): {'; '.join(means)}. {tests}"),
+        capped_vg, cap))
+    out.append(_unless_capped(_C["vg1_above_own_floor"].evaluate(
+        {"VG1": q["vg1"], "true input": q["vg1_floor"]},
+        note=f"Group 1's target replayed with the predicted and with its true commands: {g1:.2f} vs {g0:.2f} %. "
+             f"{tests}"), capped_vg, cap))
     return out
 
 
+def _list(xs, digits: int = 2) -> str:
+    return "[" + ", ".join(f"{x:.{digits}f}" for x in xs) + "]"
 # -- notebook plumbing: set-up, tables and figures ---------------------------------------------
-WALL_CLOCK = ("train_s", "s_per_epoch")  # fit summaries' wall-clock keys: timings, not metrics
+WALL_CLOCK = ("train_s", "s_per_epoch", "epoch_cost_s")  # wall-clock keys: timings, not metrics
 
 
 def numbers(obj):
@@ -499,10 +755,14 @@ def numbers(obj):
 
 
 def wall_clock(res: dict) -> dict:
-    """The trainings' wall-clock figures (``train_s``, ``s_per_epoch``) of ``res``, for timings."""
+    """The wall-clock figures of ``res``, for timings: each training job's ``train_s`` and
+    ``s_per_epoch`` (lists, one a job), and the measured one-epoch costs ``epoch_cost_s``."""
     fits = {k: v for k, v in res.items() if isinstance(v, dict) and "train_s" in v}
     fits.update({f"sweep_{r['kind']}_{r['layers']}": r for r in res.get("sweep", [])})
-    return {name: {k: fit[k] for k in WALL_CLOCK} for name, fit in fits.items()}
+    out = {name: {k: fit[k] for k in ("train_s", "s_per_epoch")} for name, fit in fits.items()}
+    if "epoch_cost_s" in res:
+        out["epoch_cost_s"] = dict(res["epoch_cost_s"])
+    return out
 
 
 def describe_plant(plant: FinPlant) -> str:
@@ -520,20 +780,26 @@ def describe_plant(plant: FinPlant) -> str:
 
 
 def accuracy_rows(res: dict):
-    header = ("model", "hidden layers", "parameters", "train acc", "val acc", "test acc", "paper test acc",
-              "train time (s)", "epochs")
+    """Means over the seeds (test accuracy with its range); the training cost is counted: epochs
+    run times the measured cost of one epoch (``res["epoch_cost_s"]``, MLP and LSTM)."""
+    header = ("model", "hidden layers", "parameters", "seeds", "train acc", "val acc", "test acc (min-max)",
+              "paper test acc", "epochs run", "training cost (s)")
+    cost = res.get("epoch_cost_s") or {}
     rows = []
     for key, label, paper in (("mlp", "MLP", PAPER["mlp_acc"]), ("lstm", "LSTM", PAPER["lstm_acc"]),
                               ("mlp_raw", "MLP, unfiltered data", "-")):
         m = res[key]
-        rows.append((label, m["layers"], m["n_parameters"], m["train_acc"], m["val_acc"], m["test_acc"], paper,
-                     m["train_s"], m["epochs_run"]))
+        c = cost.get(m["kind"])
+        rows.append((label, m["layers"], m["n_parameters"], len(m["seeds"]), float(np.mean(m["train_acc"])),
+                     float(np.mean(m["val_acc"])),
+                     f"{np.mean(m['test_acc']):.4f} ({min(m['test_acc']):.4f}-{max(m['test_acc']):.4f})", paper,
+                     float(np.mean(m["epochs_run"])), "-" if c is None else float(c * np.mean(m["epochs_run"]))))
     return header, rows
 
 
 def dtw_rows(val: dict):
-    header = ("group",) + tuple(f"{c} (%)" for c in CHANNELS) + ("overall (%)",)
-    rows = [(label,) + tuple(val[k]["channels_mean"]) + (val[k]["overall_mean"],)
+    header = ("group",) + tuple(f"{c} (%)" for c in CHANNELS) + ("overall (%)", "overall, fastdtw (%)")
+    rows = [(label,) + tuple(val[k]["channels_mean"]) + (val[k]["overall_mean"], val[k]["overall_mean_fast"])
             for k, label in (("vg1", "Validation Group 1 (predicted input)"), ("vg2", "Validation Group 2 (same input twice)"),
                              ("vg1_floor", "Group 1's sequence, true input (beyond the paper)"))]
     return header, rows
@@ -560,21 +826,20 @@ def plot_fig3(raw: np.ndarray, filt: np.ndarray, fs: float = 120.0, seconds: flo
     fig.suptitle("Fig. 3: mount F/T of one sequence, raw and FFT low-passed at 30 Hz")
     fig.tight_layout()
     return fig
-
-
 def plot_fig4(sweep: list[dict]):
+    """Fig. 4; with several seeds a cell shows their mean (time: the cell's wall time a seed)."""
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     for kind, colour in (("MLP", "C0"), ("LSTM", "C3")):
         rows = [r for r in sweep if r["kind"] == kind]
         L = [r["layers"] for r in rows]
-        axes[0].plot(L, [r["train_s"] for r in rows], "o-", color=colour, label=kind)
-        axes[1].plot(L, [100 * r["train_acc"] for r in rows], "o-", color=colour, label=f"{kind} training")
-        axes[1].plot(L, [100 * r["val_acc"] for r in rows], "s--", color=colour, label=f"{kind} validation")
+        axes[0].plot(L, [np.sum(r["train_s"]) / len(r["seeds"]) for r in rows], "o-", color=colour, label=kind)
+        axes[1].plot(L, [100 * np.mean(r["train_acc"]) for r in rows], "o-", color=colour, label=f"{kind} training")
+        axes[1].plot(L, [100 * np.mean(r["val_acc"]) for r in rows], "s--", color=colour, label=f"{kind} validation")
     axes[0].set_ylabel("training time (s)")
     axes[1].set_ylabel("accuracy, eq. 9 (%)")
-    axes[0].set_title("(a) training time")
+    axes[0].set_title("(a) training time (wall clock, on a shared worker)")
     axes[1].set_title("(b) training and validation accuracy")
     for ax in axes:
         ax.set_xlabel("hidden layers")
@@ -585,13 +850,14 @@ def plot_fig4(sweep: list[dict]):
 
 
 def plot_fig5(s: Split, pred: dict, n: int = 123):
+    """Fig. 5 for the first seed (``pred[part]`` is (seeds, windows))."""
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.6), sharey=True)
     for ax, part, title in ((axes[0], "train", "(a) training set"), (axes[1], "test", "(b) test set")):
         y = getattr(s, part).y[:n]
         ax.plot(y, "k.-", lw=0.8, label="true ω")
-        ax.plot(pred[part][:n], "C1x", label="MLP prediction")
+        ax.plot(np.atleast_2d(pred[part])[0, :n], "C1x", label="MLP prediction (first seed)")
         ax.set_title(title)
         ax.set_xlabel("flap (window) index")
         ax.legend(frameon=False, fontsize=8)
