@@ -73,7 +73,26 @@ def test_effort_decomposition_hand_case():
     assert np.isclose(mot["rms_effort_minus_gravity"], np.sqrt(((0.1 * m.qd + 0.05 * m.qdd) ** 2).mean()))
 
 
-def _row(train, test):
+# -- the claims: hand-made per-seed numbers through the engine ---------------------------------------
+_JITTER = [(-0.01, 0.0, 0.012), (0.008, -0.011, 0.002), (0.0, 0.01, -0.009), (0.005, 0.004, -0.01)]
+
+
+def _s(x, shift=0):
+    """Three seeds around x (±1 %); the pattern follows the value, so paired ratios have a spread."""
+    return [x * (1 + r) for r in _JITTER[(int(round(x * 1e5)) + shift) % len(_JITTER)]]
+
+
+def _row(train, test, n_seeds=3, nrmse_scale=0.5):
+    """An errors row as mean_over_seeds makes it: means and the per-seed values (*_seeds)."""
+    tr, te = np.array(_s(train)[:n_seeds]), np.array(_s(test, 1)[:n_seeds])
+    row = {}
+    for part, v in (("train", tr), ("test", te)):
+        row[f"{part}_rmse"], row[f"{part}_rmse_seeds"] = float(v.mean()), v.tolist()
+        row[f"{part}_nrmse"], row[f"{part}_nrmse_seeds"] = float(v.mean()) * nrmse_scale, (v * nrmse_scale).tolist()
+    return row
+
+
+def _plain(train, test):
     return {"train_rmse": train, "test_rmse": test, "train_nrmse": train / 2, "test_nrmse": test / 2}
 
 
@@ -82,28 +101,103 @@ def _decomp():
     return {"arrival": d, "motion": d}
 
 
-def test_claims_decided_by_numbers():
-    t1 = {"q,dq": _row(0.10, 0.11), "q": _row(0.10, 0.112), "dq": _row(0.20, 0.21)}
-    t2 = {"MLP (ours)": _row(0.10, 0.11), "LM-MLP (fitnet stand-in)": _row(0.12, 0.13),
-          "RBF network": _row(0.09, 0.14)}
-    motion = {"motion": {"q": _row(0.3, 0.3), "q,dq": _row(0.2, 0.2), "q,dq,ddq": _row(0.1, 0.1)}}
-    got = {c["id"]: c for c in hw.claims(t1, t2, _decomp(), motion)}
-    assert all(got[k]["holds"] for k in ("q_alone_suffices", "dq_alone_worse", "no_overfitting",
-                                         "mlp_beats_lm_mlp", "mlp_beats_rbf", "rbf_fits_train_best"))
-    assert got["q_alone_suffices"]["ours"] == pytest.approx(0.112 / 0.11, abs=1e-4)
-    assert got["q_alone_suffices"]["paper_value"] == pytest.approx(0.1293 / 0.1292, abs=1e-4)
-    assert not got["error_level"]["holds"], "test NRMSE 0.055 is not within 2x of 0.1466"
-    # flip each comparison and the verdicts must flip
-    t1b = {"q,dq": _row(0.10, 0.11), "q": _row(0.12, 0.13), "dq": _row(0.10, 0.115)}
-    t2b = {"MLP (ours)": _row(0.10, 0.11), "LM-MLP (fitnet stand-in)": _row(0.08, 0.09),
-           "RBF network": _row(0.12, 0.10)}
-    bad = {c["id"]: c for c in hw.claims(t1b, t2b, _decomp(), motion)}
-    assert not any(bad[k]["holds"] for k in ("q_alone_suffices", "dq_alone_worse", "mlp_beats_lm_mlp",
-                                             "mlp_beats_rbf", "rbf_fits_train_best"))
-    t1c = {k: _row(0.10, 0.13) for k in hw.FEATURES}
-    assert not {c["id"]: c for c in hw.claims(t1c, t2, _decomp(), motion)}["no_overfitting"]["holds"]
-    for c in got.values():
-        assert set(c) == {"id", "claim", "paper_value", "ours", "holds", "note"}
+def _tables(q=(0.10, 0.1052), dq=(0.20, 0.21), lm=(0.12, 0.13), rbf=(0.09, 0.14), qdq=(0.10, 0.105), **kw):
+    t1 = {"q,dq": _row(*qdq, **kw), "q": _row(*q, **kw), "dq": _row(*dq, **kw)}
+    t2 = {"MLP (ours)": t1["q,dq"], "LM-MLP (fitnet stand-in)": _row(*lm, **kw), "RBF network": _row(*rbf, **kw)}
+    return t1, t2
+
+
+_MOTION = {"motion": {"q": _row(0.3, 0.3), "q,dq": _row(0.2, 0.2), "q,dq,ddq": _row(0.1, 0.1)}}
+
+
+def _verdicts(t1, t2):
+    return {v.id: v for v in hw.paper_claims(t1, t2, _decomp(), _MOTION)}
+
+
+_LEARNER_CLAIMS = ("q_alone_suffices", "dq_alone_worse", "no_overfitting", "mlp_beats_lm_mlp", "mlp_beats_rbf",
+                   "rbf_fits_train_best")
+
+
+def test_paper_like_numbers_hold():
+    got = _verdicts(*_tables())
+    assert [v.id for v in got.values()] == [c.id for c in hw.CLAIMS if not c.beyond]
+    for k in _LEARNER_CLAIMS:
+        assert got[k].verdict == "holds", (k, got[k].row())
+    q = got["q_alone_suffices"]
+    assert q.ours == pytest.approx(0.1052 / 0.105, abs=2e-3) and q.interval is not None
+    assert q.row()["paper_value"] == pytest.approx(0.1293 / 0.1292, abs=1e-4)
+    assert got["error_level"].verdict == "fails", "test NRMSE 0.0525 is not within 2x of 0.1466"
+    for v in got.values():
+        assert set(v.row()) == {"id", "claim", "paper_value", "ours", "test", "verdict", "holds", "beyond",
+                                "interval", "note"}
+
+
+def test_flipped_numbers_fail():
+    got = _verdicts(*_tables(q=(0.12, 0.13), dq=(0.09, 0.10), lm=(0.08, 0.09), rbf=(0.12, 0.10)))
+    for k in _LEARNER_CLAIMS[:2] + _LEARNER_CLAIMS[3:]:
+        assert got[k].verdict == "fails", (k, got[k].row())
+    assert "LM fit reaches a test RMSE" in got["mlp_beats_lm_mlp"].note
+    t1, t2 = _tables(qdq=(0.10, 0.13), q=(0.10, 0.13), dq=(0.20, 0.26))
+    assert _verdicts(t1, t2)["no_overfitting"].verdict == "fails"
+
+
+def test_q_alone_far_better_is_not_almost_the_same():
+    """The old test ('within 5 % of, or below') let q alone at half the error pass: the report says
+    the two are almost the same, so a large gap either way must not hold."""
+    got = _verdicts(*_tables(q=(0.05, 0.0525)))["q_alone_suffices"]
+    assert got.verdict == "fails" and "better by" in got.note
+    slight = _verdicts(*_tables(q=(0.10, 0.1097)))["q_alone_suffices"]  # 4.5 % worse: the interval crosses 5 %
+    assert slight.verdict == "partial"
+
+
+def test_one_overfitting_feature_set_is_not_averaged_away():
+    """Every feature set is tested: dq over-fitting (test/train 1.3) fails although the mean ratio
+    over the three sets is 1.13."""
+    got = _verdicts(*_tables(qdq=(0.10, 0.1045), q=(0.10, 0.1047), dq=(0.20, 0.26)))["no_overfitting"]
+    assert got.verdict == "fails" and "dq fails" in got.row()["note"]
+    assert "The largest gap is for dq" in got.note
+
+
+def test_learners_tied_within_the_seed_spread_are_untestable():
+    got = _verdicts(*_tables(rbf=(0.10, 0.14), qdq=(0.1001, 0.105)))["rbf_fits_train_best"]
+    assert got.verdict == "untestable", got.row()
+
+
+def test_one_seed_makes_every_learner_claim_untestable():
+    """ci trains one seed: no interval, so nothing about a learner is decided (untestable, not fails)."""
+    got = _verdicts(*_tables(q=(0.12, 0.13), lm=(0.08, 0.09), n_seeds=1))
+    for v in got.values():
+        assert v.verdict == "untestable", (v.id, v.row())
+        assert "One seed only" in v.note
+
+
+def test_error_level_holds_at_the_reports_error():
+    t1, t2 = _tables(nrmse_scale=0.15 / 0.105)  # q+q̇ test NRMSE 0.15
+    got = _verdicts(t1, t2)["error_level"]
+    assert got.verdict == "holds" and got.ours == pytest.approx(0.15, rel=1e-3)
+    assert got.note == ""
+    high = _verdicts(*_tables(nrmse_scale=0.35 / 0.105))["error_level"]  # 0.35 > 2 × 0.1466
+    assert high.verdict == "fails" and "more than twice" in high.note and "below" not in high.note
+    low = _verdicts(*_tables(nrmse_scale=0.05 / 0.105))["error_level"]
+    assert low.verdict == "fails" and "every learner gets below half" in low.note
+
+
+def test_no_overfitting_blames_a_small_error_only_when_it_is_small():
+    for scale, small in ((0.05 / 0.11, True), (0.14 / 0.11, False)):  # test NRMSE 0.05 or 0.14 (paper 0.15)
+        t1, t2 = _tables(qdq=(0.05, 0.11), nrmse_scale=scale)  # test/train 2.2: fails
+        c = _verdicts(t1, t2)["no_overfitting"]
+        assert c.verdict == "fails" and "The largest gap is for q,dq" in c.note
+        assert ("small error" in c.note) == small, c.note
+
+
+def test_claims_cover_every_declared_claim():
+    t1, t2 = _tables()
+    cl = {"kp": [1.0, 2.0, 3.0], "controllers": {k: {"rmse": 0.1, "ff_rmse": 0.1, "rmse_seeds": [0.1, 0.11, 0.09]}
+                                                  for k in hw.CONTROLLERS}}
+    for k in ("pd", "pd_gravity", "pd_exact"):
+        del cl["controllers"][k]["rmse_seeds"]
+    verdicts = hw.claims(t1, t2, _decomp(), _MOTION, cl)
+    assert [v.id for v in verdicts] == [c.id for c in hw.STUDY.claims]
 
 
 def test_bad_parameters_rejected(P):
@@ -136,14 +230,16 @@ def tiny(P):
     return P.replace(epochs=3, n_seeds=1, lm_hidden=2, lm_max_epochs=5, rbf_centers=8)
 
 
-_ROW_KEYS = {"train_rmse", "train_nrmse", "test_rmse", "test_nrmse", "train_rmse_std", "train_nrmse_std",
-             "test_rmse_std", "test_nrmse_std", "test_rmse_joint"}
+_ROW_KEYS = {f"{part}_{m}{end}" for part in ("train", "test") for m in ("rmse", "nrmse")
+             for end in ("", "_std", "_seeds")} | {"test_rmse_joint"}
 
 
-def _finite_row(row):
+def _finite_row(row, n_seeds=1):
     assert set(row) == _ROW_KEYS
-    assert all(np.isfinite(v) and v >= 0 for k, v in row.items() if k != "test_rmse_joint")
+    assert all(np.isfinite(v) and v >= 0 for k, v in row.items() if not isinstance(v, list))
     assert len(row["test_rmse_joint"]) == 3
+    for k in (k for k in row if k.endswith("_seeds")):
+        assert len(row[k]) == n_seeds and row[k[:-6]] == pytest.approx(np.mean(row[k]))
 
 
 def test_run_features_one_row_per_feature_set_reproducibly(tiny):
@@ -169,11 +265,27 @@ def test_run_features_inputs_seeds_and_means(tiny):
                       "test": {"rmse": 2 * e, "nrmse": 2 * e, "rmse_joint": [2 * e] * 3}}
 
     P2 = tiny.replace(n_seeds=2, seed=5)
-    t1 = hw.run_features(hw.arrival(_ds()), P2, fit=fake_fit)
+    t1 = hw.run_features(hw.arrival(_ds()), P2, fit=hw.each_seed(fake_fit))
     assert [(w, seed) for w, seed, _ in calls] == [(6, 5), (6, 6), (3, 5), (3, 6), (3, 5), (3, 6)]
     assert len({test for *_, test in calls}) == 1, "every model is tested on the same samples"
     assert t1["q"]["train_rmse"] == 1.5 and t1["q"]["test_rmse"] == 3.0 and t1["q"]["test_rmse_std"] == 1.0
     assert t1["dq"]["test_rmse_joint"] == [3.0, 3.0, 3.0]
+    assert t1["q"]["test_rmse_seeds"] == [2.0, 4.0], "each seed's value, in seed order, for the claims"
+
+
+def test_seed_batched_mlp_equals_its_one_seed_fits(tiny):
+    """The seeds trained together give each seed's own fit (to float rounding), with the same
+    per-seed early stopping, and more seeds leave the first ones unchanged."""
+    ds = hw.arrival(_ds())
+    X, y, s = hw.zscore(ds.features(("q", "qd"))), ds.tau, hw.split(len(ds), tiny)
+    P = tiny.replace(epochs=20, patience=3)
+    together = hw.fit_mlp_seeds(X, y, s, P, [3, 4])
+    for seed, (model, res) in zip((3, 4), together):
+        alone, res1 = hw.fit_mlp(X, y, s, P, seed)
+        assert model.history_.epochs_run == alone.history_.epochs_run
+        assert res["test"]["rmse"] == pytest.approx(res1["test"]["rmse"], rel=1e-4)
+    three = hw.fit_mlp_seeds(X, y, s, P, [3, 4, 5])
+    assert [r["test"]["rmse"] for _, r in three[:2]] == [r["test"]["rmse"] for _, r in together]
 
 
 def test_run_baselines_keeps_our_row_and_fits_both_baselines(tiny):
@@ -216,50 +328,18 @@ def test_table1_rows(P):
 
 
 def test_table2_rows():
-    t2 = {"MLP (ours)": _row(0.1, 0.2), "LM-MLP (fitnet stand-in)": _row(0.3, 0.4), "RBF network": _row(0.5, 0.6)}
+    t2 = {"MLP (ours)": _plain(0.1, 0.2), "LM-MLP (fitnet stand-in)": _plain(0.3, 0.4), "RBF network": _plain(0.5, 0.6)}
     header, rows = hw.table2_rows(t2)
     assert header == ("metric", "MLP (ours)", "LM-MLP (fitnet stand-in)", "RBF network")
     assert rows == [("Training RMSE", 0.1, 0.3, 0.5), ("Testing RMSE", 0.2, 0.4, 0.6)]
 
 
 def test_contrast_rows():
-    tc = {"arrival": {k: _row(0, 0.1 * i) for i, k in enumerate(hw.CONTRAST, start=1)},
-          "motion": {k: _row(0, 1.0 * i) for i, k in enumerate(hw.CONTRAST, start=1)}}
+    tc = {"arrival": {k: _plain(0, 0.1 * i) for i, k in enumerate(hw.CONTRAST, start=1)},
+          "motion": {k: _plain(0, 1.0 * i) for i, k in enumerate(hw.CONTRAST, start=1)}}
     decomp = {"arrival": {"median_abs_qd": 0.001, "gravity_r2": 0.999},
               "motion": {"median_abs_qd": 0.5, "gravity_r2": 0.4}}
     header, rows = hw.contrast_rows(tc, decomp)
     assert len(header) == 1 + len(hw.CONTRAST) + 2 and header[1] == "test RMSE q (N·m)"
     assert rows[0] == ("at arrival (paper)", 0.1, 0.2, 0.1 * 3, 0.001, 0.999)
     assert rows[1] == ("during motion", 1.0, 2.0, 3.0, 0.5, 0.4)
-
-
-# -- the scorecard's notes say what the numbers show ------------------------------------------------
-def _tables(nrmse_scale):
-    """Table I/II rows whose test NRMSE is nrmse_scale × the test RMSE (rmse ~0.1)."""
-    row = lambda train, test: {"train_rmse": train, "test_rmse": test, "train_nrmse": train * nrmse_scale,  # noqa: E731
-                               "test_nrmse": test * nrmse_scale}
-    t1 = {"q,dq": row(0.10, 0.11), "q": row(0.10, 0.112), "dq": row(0.20, 0.24)}
-    t2 = {"MLP (ours)": t1["q,dq"], "LM-MLP (fitnet stand-in)": row(0.12, 0.13), "RBF network": row(0.09, 0.14)}
-    return t1, t2
-
-
-_MOTION = {"motion": {"q": _row(0.3, 0.3), "q,dq": _row(0.2, 0.2), "q,dq,ddq": _row(0.1, 0.1)}}
-
-
-def test_error_level_holds_at_the_reports_error():
-    t1, t2 = _tables(nrmse_scale=0.15 / 0.11)  # q+q̇ test NRMSE 0.15
-    got = {c["id"]: c for c in hw.claims(t1, t2, _decomp(), _MOTION)}
-    assert got["error_level"]["holds"] and got["error_level"]["ours"] == pytest.approx(0.15)
-    assert got["error_level"]["note"] == ""
-    t1, t2 = _tables(nrmse_scale=0.35 / 0.11)  # 0.35 > 2 × 0.1466
-    high = {c["id"]: c for c in hw.claims(t1, t2, _decomp(), _MOTION)}["error_level"]
-    assert not high["holds"] and "more than twice" in high["note"] and "below" not in high["note"]
-
-
-def test_no_overfitting_blames_a_small_error_only_when_it_is_small():
-    for scale, small in ((0.05 / 0.11, True), (0.14 / 0.11, False)):  # test NRMSE 0.05 or 0.14 (paper 0.15)
-        t1, t2 = _tables(scale)
-        t1["q,dq"] = dict(t1["q,dq"], train_rmse=0.05, test_rmse=0.11)  # test/train 2.2: fails
-        c = {c["id"]: c for c in hw.claims(t1, t2, _decomp(), _MOTION)}["no_overfitting"]
-        assert not c["holds"] and "The largest gap is for q,dq" in c["note"]
-        assert ("small error" in c["note"]) == small, c["note"]

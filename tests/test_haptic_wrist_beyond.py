@@ -128,53 +128,99 @@ def test_closed_loop_plumbing_with_stand_in_models(P, plant):
     assert c["pd_exact"]["ff_rmse"] == 0.0
     header, rows = hw.closed_loop_rows(cl)
     assert len(rows) == len(hw.CONTROLLERS) and len(rows[0]) == len(header)
+    # one model a seed: each learned controller runs once per seed, the fixed ones once
+    seeded = {"arrival": {"q,dq": [_Zero(), _Gravity(plant, ff.mean, ff.sd)], "q": [models["arrival"]["q"]] * 2},
+              "motion": {"q,dq,ddq": [_Zero(), _Zero()]}}
+    cl2, runs2 = hw.closed_loop(ds, ds, P.replace(track_duration=0.5), plant, seeded)
+    c2 = cl2["controllers"]
+    assert {k for k, v in c2.items() if "rmse_seeds" in v} == {"pd_arrival_mlp", "pd_arrival_q_mlp", "pd_motion_mlp"}
+    arr = c2["pd_arrival_mlp"]["rmse_seeds"]
+    assert arr == pytest.approx([c["pd"]["rmse"], c["pd_gravity"]["rmse"]], rel=1e-9)
+    assert c2["pd_arrival_mlp"]["rmse"] == pytest.approx(np.mean(arr))
+    assert np.array_equal(runs2["pd_arrival_mlp"].q, runs["pd"].q), "the figure shows the first seed"
 
 
-def _cl(**rmse):
-    base = {"pd": 0.2, "pd_gravity": 0.1, "pd_arrival_mlp": 0.1, "pd_arrival_q_mlp": 0.1,
-            "pd_motion_mlp": 0.01, "pd_exact": 0.001}
-    base.update(rmse)
-    return {"kp": [1.0, 2.0, 3.0], "controllers": {k: {"rmse": v, "ff_rmse": 0.1} for k, v in base.items()}}
+def _cl(pd_arrival_mlp=0.1, pd_motion_mlp=0.01, pd_exact=0.001, n_seeds=3, **rmse):
+    """Closed-loop metrics: the learned controllers per seed (±2 %, 3 seeds), the others fixed."""
+    base = {"pd": 0.2, "pd_gravity": 0.1, "pd_arrival_q_mlp": 0.1, "pd_exact": pd_exact, **rmse}
+    learned = {"pd_arrival_mlp": pd_arrival_mlp, "pd_motion_mlp": pd_motion_mlp,
+               "pd_arrival_q_mlp": base.pop("pd_arrival_q_mlp")}
+    c = {k: {"rmse": v, "ff_rmse": 0.1} for k, v in base.items()}
+    for (k, v), pattern in zip(learned.items(), ((1.0, 1.02, 0.98), (0.99, 1.0, 1.01), (1.0, 1.0, 1.0))):
+        seeds = [v * p for p in pattern[:n_seeds]]
+        c[k] = {"rmse": float(np.mean(seeds)), "rmse_seeds": seeds, "ff_rmse": 0.1, "ff_rmse_seeds": [0.1] * n_seeds}
+    return {"kp": [1.0, 2.0, 3.0], "controllers": c}
 
 
 def _by_id(rows):
-    return {r["id"]: r for r in rows}
+    return {r.id: r for r in rows}
 
 
 def test_closed_loop_claims_hold():
-    c = _by_id(hw.closed_loop_claims(_cl(pd_arrival_mlp=0.12)))
-    assert c["cl_arrival_model_is_gravity_comp"]["holds"] and c["cl_arrival_model_is_gravity_comp"]["ours"] == 1.2
-    assert c["cl_motion_model_tracks_better"]["holds"] and c["cl_motion_model_tracks_better"]["ours"] == 12.0
-    assert c["cl_feedforward_matters"]["holds"] and c["cl_feedforward_matters"]["ours"] == 200.0
+    c = _by_id(hw.closed_loop_claims(_cl(pd_arrival_mlp=0.11)))
+    assert [v.id for v in c.values()] == [k.id for k in hw.CLAIMS if k.beyond]
+    assert all(v.claim.beyond and v.row()["paper_value"] is None for v in c.values())
+    g = c["cl_arrival_model_is_gravity_comp"]
+    assert g.verdict == "holds" and g.ours == pytest.approx(1.1) and g.interval is not None
+    m = c["cl_motion_model_tracks_better"]
+    assert m.verdict == "holds" and m.ours == {"PD + motion MLP": 0.01, "PD + arrival MLP": 0.11}
+    f = c["cl_feedforward_matters"]
+    assert f.verdict == "holds" and f.ours == 200.0 and f.interval is None, "no learner: deterministic"
 
 
 def test_closed_loop_claims_fail():
-    c = _by_id(hw.closed_loop_claims(_cl(pd_arrival_mlp=0.5, pd_motion_mlp=0.3, pd_exact=0.05)))
-    assert not c["cl_arrival_model_is_gravity_comp"]["holds"]
-    assert "extrapolates" in c["cl_arrival_model_is_gravity_comp"]["note"]
-    assert not c["cl_motion_model_tracks_better"]["holds"]
-    assert not c["cl_feedforward_matters"]["holds"]
+    c = _by_id(hw.closed_loop_claims(_cl(pd_arrival_mlp=0.5, pd_motion_mlp=0.6, pd_exact=0.05)))
+    assert c["cl_arrival_model_is_gravity_comp"].verdict == "fails"
+    assert "extrapolates" in c["cl_arrival_model_is_gravity_comp"].note
+    assert c["cl_motion_model_tracks_better"].verdict == "fails"
+    assert c["cl_feedforward_matters"].verdict == "fails"
     better = _by_id(hw.closed_loop_claims(_cl(pd_arrival_mlp=0.05)))["cl_arrival_model_is_gravity_comp"]
-    assert not better["holds"] and "better than gravity" in better["note"]
+    assert better.verdict == "fails" and "better than gravity" in better.note
+    # better, but not by the declared factor of 2: the direction alone is partial, not holds
+    part = _by_id(hw.closed_loop_claims(_cl(pd_arrival_mlp=0.1, pd_motion_mlp=0.07)))["cl_motion_model_tracks_better"]
+    assert part.verdict == "partial"
+
+
+def test_closed_loop_claims_with_one_seed_are_untestable():
+    c = _by_id(hw.closed_loop_claims(_cl(pd_arrival_mlp=0.12, n_seeds=1)))
+    assert c["cl_arrival_model_is_gravity_comp"].verdict == "untestable"
+    assert c["cl_motion_model_tracks_better"].verdict == "untestable"
+    assert c["cl_feedforward_matters"].verdict == "holds", "PD alone vs the exact model involves no learner"
 
 
 # -- noise sweep -------------------------------------------------------------------------------
-def _level(mlp, lm, rbf):
-    return {k: {"train_rmse": v[0], "test_rmse": v[1], "train_nrmse": v[0] / 2, "test_nrmse": v[2]}
-            for k, v in zip(("MLP (ours)", "LM-MLP (fitnet stand-in)", "RBF network"), (mlp, lm, rbf))}
+def _level(mlp, lm, rbf, n_seeds=3):
+    """One noise level: (train RMSE, test RMSE, test NRMSE) of each learner, over seeds (±1 %)."""
+    out = {}
+    for i, (k, v) in enumerate(zip(hw.LEARNERS, (mlp, lm, rbf))):
+        pattern = np.roll([0.99, 1.0, 1.01], i)[:n_seeds]
+        row = {}
+        for key, x in zip(("train_rmse", "test_rmse", "test_nrmse"), v):
+            row[key], row[f"{key}_seeds"] = x, (x * pattern).tolist()
+        out[k] = row
+    return out
 
 
 def test_noise_summary_finds_the_levels():
     sweep = {"effort_noise_std": [0.01, 0.3],
              "levels": [_level((0.01, 0.011, 0.01), (0.009, 0.010, 0.01), (0.008, 0.012, 0.01)),
-                        _level((0.30, 0.31, 0.15), (0.32, 0.33, 0.16), (0.28, 0.32, 0.16))]}
+                        _level((0.30, 0.31, 0.15), (0.32, 0.33, 0.16), (0.28, 0.34, 0.16))]}
     s = hw.noise_summary(sweep)
     assert s == {"error_level": [0.3], "mlp_beats_lm_mlp": [0.3], "mlp_beats_rbf": [0.01, 0.3],
-                 "rbf_fits_train_best": [0.01, 0.3], "all": [0.3]}
+                 "rbf_fits_train_best": [0.01, 0.3], "all": [0.3], "untestable": []}
+    assert hw.noise_verdicts(sweep)["mlp_beats_lm_mlp"] == ["fails", "holds"]
     assert "All four together: 0.3 N·m" in hw.noise_verdict(s)
-    sweep["levels"][1] = _level((0.30, 0.31, 0.15), (0.29, 0.30, 0.16), (0.28, 0.32, 0.16))
+    sweep["levels"][1] = _level((0.30, 0.31, 0.15), (0.29, 0.30, 0.16), (0.28, 0.34, 0.16))
     s = hw.noise_summary(sweep)
     assert s["all"] == [] and "no level of the grid" in hw.noise_verdict(s)
+
+
+def test_noise_summary_with_one_seed_decides_nothing():
+    sweep = {"effort_noise_std": [0.3], "levels": [_level((0.30, 0.31, 0.15), (0.32, 0.33, 0.16),
+                                                          (0.28, 0.32, 0.16), n_seeds=1)]}
+    assert all(v == ["untestable"] for v in hw.noise_verdicts(sweep).values())
+    s = hw.noise_summary(sweep)
+    assert s["all"] == [] and s["untestable"] == [0.3] and "One seed only" in hw.noise_verdict(s)
 
 
 def test_noise_sweep_error_grows_with_the_noise(P, plant):
@@ -184,8 +230,9 @@ def test_noise_sweep_error_grows_with_the_noise(P, plant):
     ds = Dataset(t=np.arange(n) * 1e-3, q=q, qd=1e-3 * rng.normal(size=(n, 3)), tau=plant.gravity(q))
     sweep = hw.noise_sweep(ds, P.replace(n_targets=n, noise_effort_std=(0.001, 0.3)), plant)
     assert sweep["effort_noise_std"] == [0.001, 0.3] and sweep["counts_per_rev"] == P.noise_counts_per_rev
+    assert sweep["seeds"] == hw.seeds_of(P)
     lo, hi = sweep["levels"]
-    for label, _ in hw.NOISE_LEARNERS:
+    for label in hw.LEARNERS:
         assert hi[label]["test_rmse"] > 0.2 and hi[label]["test_rmse"] > 2 * lo[label]["test_rmse"]
         assert hi[label]["test_rmse_clean"] < hi[label]["test_rmse"]       # the learner is nearer the truth
     header, rows = hw.noise_rows(sweep)

@@ -12,10 +12,11 @@ normalisation and split, the training of each model, Tables I/II and the scoreca
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
+from .. import claims as engine
 from .. import control, metrics
 from ..cache import Cache
 from ..learners import LMMLPRegressor, MLPRegressor, RBFRegressor
@@ -77,9 +78,103 @@ class Params(StudyParams):
 PROFILES = {
     "ci": dict(n_targets=240, epochs=15, patience=0, n_seeds=1, lm_max_epochs=30, rbf_centers=30,
                progress=False, track_duration=2.0, noise_effort_std=(0.1, 1.0)),
-    "paper": dict(n_targets=4000, epochs=1000, patience=0, n_seeds=1, lm_max_epochs=1000,
+    # The report's sizes. It trained each model once; one training gives no seed interval, so
+    # every claim about a learner would be untestable: the paper profile keeps default's seeds.
+    "paper": dict(n_targets=4000, epochs=1000, patience=0, n_seeds=5, lm_max_epochs=1000,
                   rbf_centers=200),
 }
+
+
+# -- the claims, declared before any run (verdicts: studylib.claims) -----------------------------
+PAPER_TABLE1 = {  # Table I of the paper
+    "q,dq": {"train_rmse": 0.1266, "train_nrmse": 0.1492, "test_rmse": 0.1292, "test_nrmse": 0.1466},
+    "q": {"train_rmse": 0.1276, "train_nrmse": 0.1504, "test_rmse": 0.1293, "test_nrmse": 0.1469},
+    "dq": {"train_rmse": 0.1641, "train_nrmse": 0.1934, "test_rmse": 0.1669, "test_nrmse": 0.1895},
+}
+PAPER_TABLE2 = {  # Table II of the paper
+    "MLP (ours)": {"train_rmse": 0.1266, "test_rmse": 0.1292},
+    "LM-MLP (fitnet stand-in)": {"train_rmse": 0.1670, "test_rmse": 0.1675},
+    "RBF network": {"train_rmse": 0.1210, "test_rmse": 0.1505},
+}
+LEARNERS = tuple(PAPER_TABLE2)  # Table II's columns: our MLP, the fitnet stand-in, the RBF network
+
+# Thresholds, read from the report's words (§V) and fixed before any of our numbers were seen (their
+# sizes date from the study's first version; the audit of issue 14 changed only their form):
+SAME_WITHIN = 0.05    # q vs q, q̇: "they are almost the same" (Table I: 0.1 % apart on test). Two-sided:
+                      # q alone far *better* would not be "the same" either
+CLEARLY_WORSE = 0.15  # q̇ alone: "only choosing dq is not performing good" (Table I: 29 % above q, q̇)
+CLOSE_GAP = 0.15      # "testing errors are higher ... but the difference is acceptable, and so there is
+                      # no concern over overfitting" (Table I: test ≤ 2 % above train, every column)
+ERROR_FACTOR = 2.0    # "the error ranges are acceptable but they are not great": about the report's
+                      # test NRMSE 0.1466 (Table I, q, dq), within this factor
+# Beyond the report (§7 of the notebook), fixed before the closed loop first ran:
+GRAVITY_LIKE = 0.25   # "acts as gravity compensation": tracking RMSE within 25 % of PD + G(q_ref)
+MOTION_GAIN = 2.0     # the motion-trained model tracks at least 2× better than the arrival model
+FF_GAIN = 10.0        # at this PD bandwidth feedforward matters: exact model ≥ 10× better than PD alone
+
+
+def _paper_ratio(a: str, b: str, part: str = "test") -> float:
+    return round(PAPER_TABLE1[a][f"{part}_rmse"] / PAPER_TABLE1[b][f"{part}_rmse"], 4)
+
+
+CLAIMS = (
+    engine.Band(
+        "q_alone_suffices",
+        f"Adding the velocities to the positions changes little: the test RMSE with q alone is within "
+        f"±{SAME_WITHIN:.0%} of that with q and q̇ (§V: 'almost the same'; per-seed ratio q / q+q̇)",
+        paper_value=_paper_ratio("q", "q,dq"), lo=round(1 / (1 + SAME_WITHIN), 4), hi=1 + SAME_WITHIN),
+    engine.Every(
+        "dq_alone_worse",
+        f"Velocities alone are clearly worse: the test RMSE with q̇ alone is at least {1 + CLEARLY_WORSE:.2f}× "
+        "that with q and q̇ and that with q alone (§V; per-seed ratios)",
+        paper_value={"dq / q,dq": _paper_ratio("dq", "q,dq"), "dq / q": _paper_ratio("dq", "q")},
+        op=">=", threshold=1 + CLEARLY_WORSE, direction=1.0),
+    engine.Every(
+        "no_overfitting",
+        f"No sign of over-fitting: for every feature set the test RMSE is at most {CLOSE_GAP:.0%} above "
+        "the training RMSE (§V, Table I; per-seed ratio test / train)",
+        paper_value={f: round(row["test_rmse"] / row["train_rmse"], 4) for f, row in PAPER_TABLE1.items()},
+        op="<=", threshold=1 + CLOSE_GAP),
+    engine.Order(
+        "mlp_beats_lm_mlp",
+        "Our Adam-trained MLP has a lower test RMSE than the LM-trained fitnet-style MLP (Table II; "
+        "values: MLP, LM-MLP in N·m)",
+        paper_value=[PAPER_TABLE2[k]["test_rmse"] for k in LEARNERS[:2]], names=LEARNERS[:2]),
+    engine.Order(
+        "mlp_beats_rbf",
+        "Our MLP has a lower test RMSE than the RBF network (Table II; values: MLP, RBF in N·m)",
+        paper_value=[PAPER_TABLE2[k]["test_rmse"] for k in LEARNERS[::2]], names=LEARNERS[::2]),
+    engine.Choice(
+        "rbf_fits_train_best",
+        "The RBF network has the lowest training RMSE of the three learners (Table II; that its test "
+        "RMSE is nonetheless above our MLP's is the row mlp_beats_rbf)",
+        paper_value={k: PAPER_TABLE2[k]["train_rmse"] for k in LEARNERS}, expected="RBF network",
+        better="lower"),
+    engine.Band(
+        "error_level",
+        f"The error is moderate, not control-grade: the test NRMSE of the q, q̇ model is about the "
+        f"report's (within a factor of {ERROR_FACTOR:g})",
+        paper_value=PAPER_TABLE1["q,dq"]["test_nrmse"],
+        lo=round(PAPER_TABLE1["q,dq"]["test_nrmse"] / ERROR_FACTOR, 4),
+        hi=round(PAPER_TABLE1["q,dq"]["test_nrmse"] * ERROR_FACTOR, 4)),
+    engine.Band(
+        "cl_arrival_model_is_gravity_comp",
+        "Beyond the report: as feedforward in closed loop, the MLP trained on arrival samples acts as "
+        f"gravity compensation only (tracking RMSE within {GRAVITY_LIKE:.0%} of PD + G(q_ref); per-seed "
+        "ratio arrival / gravity)",
+        beyond=True, lo=1 - GRAVITY_LIKE, hi=1 + GRAVITY_LIKE),
+    engine.Order(
+        "cl_motion_model_tracks_better",
+        f"Beyond the report: the network trained on motion samples (q, q̇, q̈) tracks at least "
+        f"{MOTION_GAIN:g}× better than the arrival model (tracking RMSE, rad, per seed)",
+        beyond=True, names=("PD + motion MLP", "PD + arrival MLP"), relative=True, margin=MOTION_GAIN - 1),
+    engine.Threshold(
+        "cl_feedforward_matters",
+        f"Beyond the report: at this PD bandwidth an exact inverse model is worth having: PD alone "
+        f"tracks at least {FF_GAIN:g}× worse than PD + the exact model (RMSE ratio; no learner involved)",
+        beyond=True, op=">=", threshold=FF_GAIN),
+)
+_C = {c.id: c for c in CLAIMS}
 
 STUDY = Study(
     name=NAME,
@@ -88,6 +183,7 @@ STUDY = Study(
              "shared/seeds/04_haptic_wrist_inverse_dynamics_ann.txt",
     params=Params,
     profiles=PROFILES,
+    claims=CLAIMS,
 )
 
 
@@ -143,6 +239,11 @@ def train_config(P: Params, seed: int) -> TrainConfig:
                        patience=P.patience or None, seed=seed, progress=P.progress, desc="MLP")
 
 
+def seeds_of(P: Params) -> list[int]:
+    """The seeds of every learner: seed, seed + 1, ..., seed + n_seeds - 1."""
+    return [P.seed + k for k in range(P.n_seeds)]
+
+
 def errors(y, yhat) -> dict:
     return {"rmse": metrics.rmse(y, yhat), "nrmse": metrics.nrmse(y, yhat),
             "rmse_joint": metrics.rmse(y, yhat, axis=0).tolist()}
@@ -161,6 +262,16 @@ def fit_mlp(X, y, s: Split, P: Params, seed: int) -> tuple[MLPRegressor, dict]:
     return model, _evaluate(model, X, y, s)
 
 
+def fit_mlp_seeds(X, y, s: Split, P: Params, seeds) -> list[tuple[MLPRegressor, dict]]:
+    """``fit_mlp`` for each of ``seeds``, the seeds trained together in one seed-batched network:
+    each seed is initialised, shuffled, early-stopped and restored as its own one-seed fit would
+    be (equal to it to float rounding), for little more than the cost of one."""
+    model = MLPRegressor(hidden=(P.hidden,), activation="relu", scale_X=False,
+                         config=train_config(P, seeds[0]), seeds=list(seeds))
+    model.fit(X[s.train], y[s.train], X[s.val], y[s.val])
+    return [(m, _evaluate(m, X, y, s)) for m in (model.for_seed(k) for k in seeds)]
+
+
 def fit_lm_mlp(X, y, s: Split, P: Params, seed: int):
     model = LMMLPRegressor(hidden=P.lm_hidden, max_epochs=P.lm_max_epochs, seed=seed)
     model.fit(X[s.train], y[s.train], X[s.val], y[s.val])
@@ -174,46 +285,61 @@ def fit_rbf(X, y, s: Split, P: Params, seed: int):
     return model, _evaluate(model, X, y, s)
 
 
+def each_seed(fit):
+    """A one-seed ``fit(X, y, s, P, seed)`` as a many-seed one (``fit_mlp_seeds``'s signature)."""
+    def fit_seeds(X, y, s, P, seeds):
+        return [fit(X, y, s, P, seed) for seed in seeds]
+    fit_seeds.__name__ = f"{fit.__name__}_seeds"
+    return fit_seeds
+
+
+# Table II's learners as many-seed fits, in LEARNERS' order
+FITS = dict(zip(LEARNERS, (fit_mlp_seeds, each_seed(fit_lm_mlp), each_seed(fit_rbf))))
+
+
 def mean_over_seeds(runs: list[dict]) -> dict:
-    """{train,test}×{rmse,nrmse} averaged over seeds, with the std as ``*_std``."""
+    """{train,test}×{rmse,nrmse} averaged over seeds, with the std as ``*_std`` and the values of
+    the seeds, in order, as ``*_seeds`` (the claims' intervals are computed from those)."""
     out = {}
     for part in ("train", "test"):
         for m in ("rmse", "nrmse"):
             vals = np.array([r[part][m] for r in runs])
             out[f"{part}_{m}"] = float(vals.mean())
             out[f"{part}_{m}_std"] = float(vals.std())
+            out[f"{part}_{m}_seeds"] = vals.tolist()
     out["test_rmse_joint"] = np.mean([r["test"]["rmse_joint"] for r in runs], axis=0).tolist()
     return out
 
 
-def run_features(ds: Dataset, P: Params, fit=fit_mlp, features=FEATURES, models: dict | None = None) -> dict:
-    """Train ``fit`` on each feature set over ``n_seeds`` seeds: {feature: mean errors}.
+def run_features(ds: Dataset, P: Params, fit=fit_mlp_seeds, features=FEATURES, models: dict | None = None) -> dict:
+    """Train ``fit`` on each feature set over the ``n_seeds`` seeds: {feature: mean errors}.
 
-    models: if a dict is given, the model of the first seed (``P.seed``) of each feature set is
-    stored in it under the feature set's name (reused as a feedforward in section 7).
+    fit: ``fit(X, y, split, P, seeds) -> [(model, errors) per seed]``.
+    models: if a dict is given, the models of the seeds (a list, in seed order) of each feature set
+    are stored in it under the feature set's name (reused as feedforwards in section 7).
     """
     y = ds.tau
     s = split(len(ds), P)
     table = {}
     for name, cols in features.items():
         X = zscore(ds.features(cols))
-        fits = [fit(X, y, s, P, P.seed + k) for k in range(P.n_seeds)]
+        fits = fit(X, y, s, P, seeds_of(P))
         if models is not None:
-            models[name] = fits[0][0]
+            models[name] = [model for model, _ in fits]
         table[name] = mean_over_seeds([res for _, res in fits])
     return table
 
 
 def run_baselines(ds: Dataset, P: Params, mlp_row: dict) -> dict:
-    """Table II: our MLP (from Table I) against the LM-trained MLP and the RBF net, on q and q̇."""
+    """Table II: our MLP (from Table I) against the LM-trained MLP and the RBF net, on q and q̇,
+    with the same seeds."""
     X = zscore(ds.features(FEATURES["q,dq"]))
     y = ds.tau
     s = split(len(ds), P)
-    rows = {"MLP (ours)": mlp_row}
-    for label, fit in (("LM-MLP (fitnet stand-in)", fit_lm_mlp), ("RBF network", fit_rbf)):
-        rows[label] = mean_over_seeds([fit(X, y, s, P, P.seed + k)[1] for k in range(P.n_seeds)])
+    rows = {LEARNERS[0]: mlp_row}
+    for label in LEARNERS[1:]:
+        rows[label] = mean_over_seeds([res for _, res in FITS[label](X, y, s, P, seeds_of(P))])
     return rows
-
 
 # -- the explanation: what the logged effort is made of ------------------------------------------
 def effort_decomposition(ds: Dataset, plant: WristPlant) -> dict:
@@ -229,139 +355,118 @@ def effort_decomposition(ds: Dataset, plant: WristPlant) -> dict:
     }
 
 
-# -- the scorecard -------------------------------------------------------------------------------
-PAPER_TABLE1 = {  # Table I of the paper
-    "q,dq": {"train_rmse": 0.1266, "train_nrmse": 0.1492, "test_rmse": 0.1292, "test_nrmse": 0.1466},
-    "q": {"train_rmse": 0.1276, "train_nrmse": 0.1504, "test_rmse": 0.1293, "test_nrmse": 0.1469},
-    "dq": {"train_rmse": 0.1641, "train_nrmse": 0.1934, "test_rmse": 0.1669, "test_nrmse": 0.1895},
-}
-PAPER_TABLE2 = {  # Table II of the paper
-    "MLP (ours)": {"train_rmse": 0.1266, "test_rmse": 0.1292},
-    "LM-MLP (fitnet stand-in)": {"train_rmse": 0.1670, "test_rmse": 0.1675},
-    "RBF network": {"train_rmse": 0.1210, "test_rmse": 0.1505},
-}
-
-# Thresholds that decide "holds" (fixed before looking at our numbers; see the notebook).
-SAME_WITHIN = 0.05      # q alone "about the same" as q+q̇: test RMSE within 5 %
-CLEARLY_WORSE = 0.15    # q̇ alone "clearly worse": test RMSE at least 15 % higher
-CLOSE_GAP = 0.15        # test "close to" train: test RMSE at most 15 % above train
+# -- the scorecard (the claims are declared with PROFILES above) --------------------------------
+ONE_SEED = ("One seed only (n_seeds = 1): one training gives no interval over seeds, so a claim about "
+            "learned models cannot be decided.")
 
 
-def claims(t1: dict, t2: dict, decomp: dict, tc: dict) -> list[dict]:
-    """The paper's headline claims: the paper's number, ours, whether it holds, and a note.
+def _seeds(row: dict, key: str):
+    """The per-seed values ``row[key + '_seeds']`` for a claim, or None (so: untestable) with fewer
+    than two seeds."""
+    vals = row.get(f"{key}_seeds")
+    return [float(v) for v in vals] if vals is not None and len(vals) >= 2 else None
+
+
+def _ratio(a, b):
+    """Per-seed a / b (paired: the same seeds on the same split), None if either is None."""
+    return None if a is None or b is None else (np.asarray(a, float) / np.asarray(b, float)).tolist()
+
+
+def _noted(verdict: engine.Verdict, *parts: str) -> engine.Verdict:
+    """The verdict with its note (written after the verdict, so it can say why it came out so)."""
+    return replace(verdict, note=" ".join(p for p in parts if p))
+
+
+def learner_verdicts(rows: dict) -> dict[str, engine.Verdict]:
+    """The four claims on Table II's learners, evaluated on ``rows`` ({learner: errors with
+    ``*_seeds``}): Table II itself, or one level of the noise sweep."""
+    per = lambda key, names: {k: _seeds(rows[k], key) for k in names}  # noqa: E731
+    return {
+        "mlp_beats_lm_mlp": _C["mlp_beats_lm_mlp"].evaluate(per("test_rmse", LEARNERS[:2])),
+        "mlp_beats_rbf": _C["mlp_beats_rbf"].evaluate(per("test_rmse", LEARNERS[::2])),
+        "rbf_fits_train_best": _C["rbf_fits_train_best"].evaluate(per("train_rmse", LEARNERS)),
+        "error_level": _C["error_level"].evaluate(_seeds(rows[LEARNERS[0]], "test_nrmse")),
+    }
+
+
+def paper_claims(t1: dict, t2: dict, decomp: dict, tc: dict) -> list[engine.Verdict]:
+    """The report's claims on Tables I and II, as engine verdicts (per seed: ``*_seeds`` lists).
 
     A note says only what the numbers passed in show: each explanation is given under the
     condition that makes it true (e.g. "at our small error" only when our error is below half
     the report's)."""
-    ratio = lambda tab, a, b: tab[a]["test_rmse"] / tab[b]["test_rmse"]  # noqa: E731
     T1 = PAPER_TABLE1
-    p_q, o_q = ratio(T1, "q", "q,dq"), ratio(t1, "q", "q,dq")
-    p_dq, o_dq = ratio(T1, "dq", "q,dq"), ratio(t1, "dq", "q,dq")
-    p_gap = max(T1[f]["test_rmse"] / T1[f]["train_rmse"] for f in FEATURES)
-    o_gap, worst = max((t1[f]["test_rmse"] / t1[f]["train_rmse"], f) for f in FEATURES)
-    m_q = ratio(tc["motion"], "q", "q,dq,ddq")
-    m_qd = ratio(tc["motion"], "q,dq", "q,dq,ddq")
+    one = "" if _seeds(t1["q,dq"], "test_rmse") else ONE_SEED
+    ratio = lambda tab, a, b: tab[a]["test_rmse"] / tab[b]["test_rmse"]  # noqa: E731  (of the means)
+    test = {f: _seeds(t1[f], "test_rmse") for f in FEATURES}
     arr = decomp["arrival"]
-    mlp, lm, rbf = (t2[k] for k in ("MLP (ours)", "LM-MLP (fitnet stand-in)", "RBF network"))
-    P2 = PAPER_TABLE2
-    p_nrmse = T1["q,dq"]["test_nrmse"]
-    o_nrmse = t1["q,dq"]["test_nrmse"]
     small = lambda f: t1[f]["test_nrmse"] < T1[f]["test_nrmse"] / 2  # noqa: E731  (far below the report's)
     out = []
 
-    holds = o_q <= 1 + SAME_WITHIN
+    o_q = ratio(t1, "q", "q,dq")
+    v = _C["q_alone_suffices"].evaluate(_ratio(test["q"], test["q,dq"]))
     diff = t1["q"]["test_rmse"] - t1["q,dq"]["test_rmse"]
-    out.append(dict(
-        id="q_alone_suffices",
-        claim="Adding velocities to the positions brings no gain: the test RMSE with q alone is within "
-              f"{SAME_WITHIN:.0%} of (or below) that with q and q̇ (ratio q / q+q̇)",
-        paper_value=round(p_q, 4), ours=round(o_q, 4), holds=holds,
-        note=(f"Samples are logged on arrival: median |q̇| is {arr['median_abs_qd']:.2g} rad/s and the plant's "
-              f"G(q) alone explains R² = {arr['gravity_r2']:.4f} of the effort. Sampled during motion, "
-              f"q alone is {m_q:.1f}× and q, q̇ {m_qd:.1f}× the error of q, q̇, q̈ (Table S1)."
-              + ("" if o_q >= 1 else
-                 " Here q alone is even slightly better." if o_q >= 1 - SAME_WITHIN else
-                 f" Here q alone is better, by {1 - o_q:.0%}.")
-              + ("" if holds else
-                 (" The ratio fails at our error floor:" if small("q,dq") else " The ratio fails:")
-                 + f" the absolute difference is {diff:.2g} N·m (test NRMSE {t1['q']['test_nrmse']:.4f} vs "
-                 f"{t1['q,dq']['test_nrmse']:.4f}; the paper's differ by "
-                 f"{T1['q']['test_nrmse'] - T1['q,dq']['test_nrmse']:.4f}).")))
-    )
+    out.append(_noted(
+        v, one,
+        f"Samples are logged on arrival: median |q̇| is {arr['median_abs_qd']:.2g} rad/s and the plant's G(q) "
+        f"alone explains R² = {arr['gravity_r2']:.4f} of the effort. Sampled during motion, q alone is "
+        f"{ratio(tc['motion'], 'q', 'q,dq,ddq'):.1f}× and q, q̇ {ratio(tc['motion'], 'q,dq', 'q,dq,ddq'):.1f}× "
+        "the error of q, q̇, q̈ (Table S1).",
+        "" if v.verdict in ("holds", "untestable") else
+        (f"Here q alone is {'better' if o_q < 1 else 'worse'} by {abs(1 - o_q):.1%} (ratio of the means); "
+         + ("at our error floor " if small("q,dq") else "")
+         + f"that is {abs(diff):.2g} N·m (test NRMSE {t1['q']['test_nrmse']:.4f} vs {t1['q,dq']['test_nrmse']:.4f}; "
+         f"the paper's differ by {T1['q']['test_nrmse'] - T1['q,dq']['test_nrmse']:.4f}).")))
 
-    holds = o_dq >= 1 + CLEARLY_WORSE
-    out.append(dict(
-        id="dq_alone_worse",
-        claim=f"Velocities alone are clearly worse (test RMSE ratio q̇ / q+q̇ ≥ {1 + CLEARLY_WORSE:.2f})",
-        paper_value=round(p_dq, 4), ours=round(o_dq, 4), holds=holds,
-        note=(f"q̇ alone has {o_dq:.2f}× the test error of q, q̇."
-              + (f" At arrival G(q) explains R² = {arr['gravity_r2']:.4f} of the effort and median |q̇| is "
-                 f"{arr['median_abs_qd']:.2g} rad/s: q̇ carries little information about it."
-                 if holds and arr["gravity_r2"] >= 0.9 else ""))))
+    v = _C["dq_alone_worse"].evaluate({"dq / q,dq": _ratio(test["dq"], test["q,dq"]),
+                                       "dq / q": _ratio(test["dq"], test["q"])})
+    out.append(_noted(
+        v, one, f"q̇ alone has {ratio(t1, 'dq', 'q,dq'):.2f}× the test error of q, q̇ (ratio of the means).",
+        f"At arrival G(q) explains R² = {arr['gravity_r2']:.4f} of the effort and median |q̇| is "
+        f"{arr['median_abs_qd']:.2g} rad/s: q̇ carries little information about it."
+        if v.holds and arr["gravity_r2"] >= 0.9 else ""))
 
-    holds = o_gap <= 1 + CLOSE_GAP
-    out.append(dict(
-        id="no_overfitting",
-        claim=f"Test error is close to training error for every feature set "
-              f"(largest test/train RMSE ratio ≤ {1 + CLOSE_GAP:.2f})",
-        paper_value=round(p_gap, 4), ours=round(o_gap, 4), holds=holds,
-        note="" if holds else
-             (f"The largest gap is for {worst}: train {t1[worst]['train_rmse']:.2g} vs test "
-              f"{t1[worst]['test_rmse']:.2g} N·m (test NRMSE {t1[worst]['test_nrmse']:.3g}, the paper's "
-              f"{T1[worst]['test_nrmse']:.3g})"
-              + ("; at our small error a small absolute gap is a large ratio." if small(worst) else "."))))
+    v = _C["no_overfitting"].evaluate({f: _ratio(test[f], _seeds(t1[f], "train_rmse")) for f in FEATURES})
+    gap, worst = max((t1[f]["test_rmse"] / t1[f]["train_rmse"], f) for f in FEATURES)
+    out.append(_noted(
+        v, one,
+        "" if v.verdict in ("holds", "untestable") else
+        (f"The largest gap is for {worst}: train {t1[worst]['train_rmse']:.2g} vs test "
+         f"{t1[worst]['test_rmse']:.2g} N·m (test NRMSE {t1[worst]['test_nrmse']:.3g}, the paper's "
+         f"{T1[worst]['test_nrmse']:.3g})"
+         + ("; at our small error a small absolute gap is a large ratio." if small(worst) else "."))))
 
-    holds = mlp["test_rmse"] < lm["test_rmse"]
-    out.append(dict(
-        id="mlp_beats_lm_mlp",
-        claim="Our Adam-trained MLP has a lower test RMSE than the LM-trained fitnet-style MLP",
-        paper_value=[P2["MLP (ours)"]["test_rmse"], P2["LM-MLP (fitnet stand-in)"]["test_rmse"]],
-        ours=[round(mlp["test_rmse"], 4), round(lm["test_rmse"], 4)], holds=holds,
-        note="Values: [MLP, LM-MLP] test RMSE in N·m." + ("" if holds else
-             f" On our noise-free effort the second-order LM fit reaches a test RMSE "
-             f"{mlp['test_rmse'] / lm['test_rmse']:.1f}× lower than first-order Adam's in the epochs given; "
-             "the report's numbers came from a real wrist's data.")))
-
-    holds = mlp["test_rmse"] < rbf["test_rmse"]
-    out.append(dict(
-        id="mlp_beats_rbf",
-        claim="Our MLP has a lower test RMSE than the RBF network",
-        paper_value=[P2["MLP (ours)"]["test_rmse"], P2["RBF network"]["test_rmse"]],
-        ours=[round(mlp["test_rmse"], 4), round(rbf["test_rmse"], 4)], holds=holds,
-        note="Values: [MLP, RBF] test RMSE in N·m."))
-
-    lowest_train = rbf["train_rmse"] < min(mlp["train_rmse"], lm["train_rmse"])
-    worse_test = rbf["test_rmse"] > mlp["test_rmse"]
-    holds = lowest_train and worse_test
-    out.append(dict(
-        id="rbf_fits_train_best",
-        claim="The RBF network has the lowest training RMSE of the three yet a higher test RMSE "
-              "than our MLP (it over-fits)",
-        paper_value=[P2["RBF network"]["train_rmse"], P2["RBF network"]["test_rmse"]],
-        ours=[round(rbf["train_rmse"], 4), round(rbf["test_rmse"], 4)], holds=holds,
-        note="Values: RBF [train, test] RMSE in N·m."
-             + ("" if lowest_train else
-                f" On our plant the RBF net's training error is not the lowest of the three (MLP "
-                f"{mlp['train_rmse']:.2g}, LM-MLP {lm['train_rmse']:.2g} N·m).")
-             + ("" if worse_test else f" Its test error is not above our MLP's ({mlp['test_rmse']:.2g} N·m).")))
-
-    holds = p_nrmse / 2 <= o_nrmse <= 2 * p_nrmse
-    below = [k for k, row in t2.items() if row["test_nrmse"] < p_nrmse / 2]
-    out.append(dict(
-        id="error_level",
-        claim="The error is moderate, not control-grade: test NRMSE of the q+q̇ model is about 0.15 "
-              "(within a factor of 2)",
-        paper_value=p_nrmse, ours=round(o_nrmse, 4), holds=holds,
-        note=("" if holds else
-              f"Our test NRMSE is more than twice the report's." if o_nrmse > 2 * p_nrmse else
-              f"Our effort at arrival is the plant's G(q) to {arr['rms_effort_minus_gravity']:.2g} N·m RMS: "
-              "the smooth friction model vanishes at rest and the simulation has no sensor noise, "
-              "stiction or backlash, so "
-              + ("every learner gets" if len(below) == len(t2) else "the MLP gets")
-              + " below half the report's error. The report's floor comes from its real wrist and data, "
-              "which we do not model.")))
+    lv = learner_verdicts(t2)
+    mlp, lm, rbf = (t2[k] for k in LEARNERS)
+    v = lv["mlp_beats_lm_mlp"]
+    out.append(_noted(
+        v, one,
+        f"On our noise-free effort the second-order LM fit reaches a test RMSE {mlp['test_rmse'] / lm['test_rmse']:.1f}× "
+        "lower than first-order Adam's (both stopped on the validation loss); the report's numbers came from "
+        "a real wrist's data." if lm["test_rmse"] < mlp["test_rmse"] and v.verdict != "untestable" else ""))
+    out.append(_noted(lv["mlp_beats_rbf"], one))
+    v = lv["rbf_fits_train_best"]
+    out.append(_noted(
+        v, one,
+        "Training RMSE (N·m): " + ", ".join(f"{k} {t2[k]['train_rmse']:.2g}" for k in LEARNERS) + "."))
+    v = lv["error_level"]
+    o_nrmse, p_nrmse = t1["q,dq"]["test_nrmse"], T1["q,dq"]["test_nrmse"]
+    below = [k for k in LEARNERS if t2[k]["test_nrmse"] < p_nrmse / ERROR_FACTOR]
+    out.append(_noted(
+        v, one,
+        "" if v.verdict in ("holds", "partial", "untestable") else
+        "Our test NRMSE is more than twice the report's." if o_nrmse > ERROR_FACTOR * p_nrmse else
+        (f"Our effort at arrival is the plant's G(q) to {arr['rms_effort_minus_gravity']:.2g} N·m RMS: the smooth "
+         "friction model vanishes at rest and the simulation has no sensor noise, stiction or backlash, so "
+         + ("every learner gets" if len(below) == len(LEARNERS) else "the MLP gets")
+         + " below half the report's error. The report's floor comes from its real wrist and data, which we "
+         "do not model (§8 adds sensor noise).")))
     return out
 
+
+def claims(t1: dict, t2: dict, decomp: dict, tc: dict, cl: dict) -> list[engine.Verdict]:
+    """Every declared claim's verdict, in CLAIMS' order: the report's, then the closed loop's."""
+    return paper_claims(t1, t2, decomp, tc) + closed_loop_claims(cl)
 
 # -- notebook plumbing: logs, tables and figures (seeding: trainer.reproducible) ----------------
 def save_json_log(ds: Dataset, P: Params):
@@ -563,42 +668,56 @@ def fit_feedforward(ds: Dataset, cols, P: Params, seed: int | None = None) -> tu
     return feedforward(model, ds, cols), res
 
 
+def _as_list(model) -> list:
+    return list(model) if isinstance(model, (list, tuple)) else [model]
+
+
 def closed_loop(ds_arrival: Dataset, ds_motion: Dataset, P: Params, plant: WristPlant,
                 models: dict | None = None):
     """Track the reference with each controller of CONTROLLERS on the wrist (friction acting).
 
-    models: {"arrival": {feature set: model}, "motion": {...}} as filled by ``run_features`` /
-    ``contrast`` (the networks of Tables I and S1, seed ``P.seed``); a missing one is trained here.
+    models: {"arrival": {feature set: [model per seed]}, "motion": {...}} as filled by
+    ``run_features`` / ``contrast`` (the networks of Tables I and S1; a single model is one seed);
+    a missing one is trained here, one per seed of ``seeds_of(P)``. Each learned controller is run
+    once per seed.
 
     Returns (metrics, runs): metrics = {gains, reference peaks, per controller: rmse_joint (3,)
-    rad, rmse rad, max_abs_tau (3,) N·m, ff_rmse (feedforward's RMS distance to the exact
-    model's torques, N·m)}; runs = {controller: control.Tracking} for the figure.
+    rad, rmse rad, max_abs_tau (3,) N·m, ff_rmse (feedforward's RMS distance to the exact model's
+    torques, N·m); the learned ones as means over seeds (max_abs_tau the max), with rmse_seeds and
+    ff_rmse_seeds}; runs = {controller: control.Tracking of the first seed} for the figure.
     """
     ref = reference_trajectory(P, plant)
     kp, kd = tracking_gains(P, plant)
     exact = plant.model_torque(ref.q, ref.qd, ref.qdd)
-    ff = {"pd": np.zeros_like(exact), "pd_gravity": plant.gravity(ref.q), "pd_exact": exact}
+    ff = {"pd": [np.zeros_like(exact)], "pd_gravity": [plant.gravity(ref.q)], "pd_exact": [exact]}
     data = {"arrival": ds_arrival, "motion": ds_motion}
+    learned = []
     for key, (samples, name) in TRACK_MODELS.items():
         cols = (FEATURES | CONTRAST)[name]
-        model = (models or {}).get(samples, {}).get(name)
-        net = (feedforward(model, data[samples], cols) if model is not None
-               else fit_feedforward(data[samples], cols, P)[0])
-        ff[f"pd_{key}_mlp"] = net.torque(ref)
-    runs = {}
+        given = (models or {}).get(samples, {}).get(name)
+        nets = ([feedforward(m, data[samples], cols) for m in _as_list(given)] if given is not None
+                else [fit_feedforward(data[samples], cols, P, seed)[0] for seed in seeds_of(P)])
+        ff[f"pd_{key}_mlp"] = [net.torque(ref) for net in nets]
+        learned.append(f"pd_{key}_mlp")
+    tracks = {}
     with plant.torque_session() as session:
         for key in CONTROLLERS:
-            runs[key] = control.track(session, ref.q, ref.qd, kp, kd, ff[key])
+            tracks[key] = [control.track(session, ref.q, ref.qd, kp, kd, f) for f in ff[key]]
     out = {"bandwidth": P.track_bandwidth, "kp": kp.tolist(), "kd": kd.tolist(),
            "reference": {"peak_abs_q": np.abs(ref.q).max(axis=0).tolist(),
                          "peak_abs_qd": np.abs(ref.qd).max(axis=0).tolist(),
                          "peak_abs_qdd": np.abs(ref.qdd).max(axis=0).tolist()},
            "controllers": {}}
-    for key, r in runs.items():
-        out["controllers"][key] = {"rmse_joint": r.rmse_joint().tolist(), "rmse": r.rmse(),
-                                   "max_abs_tau": np.abs(r.tau).max(axis=0).tolist(),
-                                   "ff_rmse": float(np.sqrt(np.mean((ff[key] - exact) ** 2)))}
-    return out, runs
+    for key, rs in tracks.items():
+        rmse = [float(r.rmse()) for r in rs]
+        off = [float(np.sqrt(np.mean((f - exact) ** 2))) for f in ff[key]]
+        row = {"rmse_joint": np.mean([r.rmse_joint() for r in rs], axis=0).tolist(), "rmse": float(np.mean(rmse)),
+               "max_abs_tau": np.max([np.abs(r.tau).max(axis=0) for r in rs], axis=0).tolist(),
+               "ff_rmse": float(np.mean(off))}
+        if key in learned:
+            row.update(rmse_seeds=rmse, ff_rmse_seeds=off)
+        out["controllers"][key] = row
+    return out, {key: rs[0] for key, rs in tracks.items()}
 
 
 def closed_loop_rows(cl: dict):
@@ -636,67 +755,51 @@ def plot_closed_loop(cl: dict, runs: dict, dt: float):
     return fig
 
 
-# Thresholds that decide "holds" for the closed-loop rows (fixed before looking at the results).
-GRAVITY_LIKE = 0.25   # "acts as gravity compensation": tracking RMSE within 25 % of PD + G(q_ref)
-MOTION_GAIN = 2.0     # the motion-trained model tracks at least 2× better than the arrival model
-FF_GAIN = 10.0        # at this PD bandwidth feedforward matters: exact model ≥ 10× better than PD alone
-
-
-def closed_loop_claims(cl: dict) -> list[dict]:
-    """Scorecard rows for the closed-loop test (the report has none: paper_value '—')."""
-    c = {k: v["rmse"] for k, v in cl["controllers"].items()}
+def closed_loop_claims(cl: dict) -> list[engine.Verdict]:
+    """The rows beyond the report (it has no closed-loop test): per seed of the learned models."""
+    c = cl["controllers"]
+    rm = {k: v["rmse"] for k, v in c.items()}
+    seeds = lambda key: _seeds(c[key], "rmse")  # noqa: E731
+    one = "" if seeds("pd_arrival_mlp") else ONE_SEED
     out = []
-    ratio = c["pd_arrival_mlp"] / c["pd_gravity"]
-    holds = abs(ratio - 1) <= GRAVITY_LIKE
-    out.append(dict(
-        id="cl_arrival_model_is_gravity_comp",
-        claim="Beyond the report: as feedforward in closed loop, the MLP trained on arrival samples acts "
-              f"as gravity compensation only (tracking RMSE within {GRAVITY_LIKE:.0%} of PD + G(q_ref); "
-              "ratio arrival / gravity)",
-        paper_value="—", ours=round(ratio, 4), holds=holds,
-        note=f"Tracking RMSE over all joints: PD + G {1e3 * c['pd_gravity']:.3g} mrad, PD + arrival MLP "
-             f"{1e3 * c['pd_arrival_mlp']:.3g} mrad, PD alone {1e3 * c['pd']:.3g} mrad; Table I's q-alone "
-             f"network gives {1e3 * c['pd_arrival_q_mlp']:.3g} mrad "
-             f"({c['pd_arrival_q_mlp'] / c['pd_gravity']:.3g}× PD + G)."
-             + ("" if holds else
-                (" The arrival model does worse than gravity compensation: fed q̇_ref far outside the "
-                 "|q̇| < 0.01 rad/s it was trained on, it extrapolates."
-                 if ratio > 1 else " The arrival model does better than gravity compensation alone."))))
-    ratio = c["pd_arrival_mlp"] / c["pd_motion_mlp"]
-    holds = ratio >= MOTION_GAIN
-    out.append(dict(
-        id="cl_motion_model_tracks_better",
-        claim=f"Beyond the report: the network trained on motion samples (q, q̇, q̈) tracks at least "
-              f"{MOTION_GAIN:g}× better than the arrival model (RMSE ratio arrival / motion)",
-        paper_value="—", ours=round(ratio, 4), holds=holds,
-        note=f"PD + motion MLP {1e3 * c['pd_motion_mlp']:.3g} mrad vs PD + G(q_ref) "
-             f"{1e3 * c['pd_gravity']:.3g} mrad and PD + exact model {1e3 * c['pd_exact']:.3g} mrad; its feedforward is "
-             f"{cl['controllers']['pd_motion_mlp']['ff_rmse']:.2g} N·m RMS off the exact torques "
-             f"(arrival model: {cl['controllers']['pd_arrival_mlp']['ff_rmse']:.2g})."))
-    ratio = c["pd"] / c["pd_exact"]
-    holds = ratio >= FF_GAIN
-    out.append(dict(
-        id="cl_feedforward_matters",
-        claim=f"Beyond the report: at this PD bandwidth an exact inverse model is worth having: PD alone "
-              f"tracks at least {FF_GAIN:g}× worse than PD + the exact model (RMSE ratio)",
-        paper_value="—", ours=round(ratio, 4), holds=holds,
-        note=f"PD alone {1e3 * c['pd']:.3g} mrad, PD + exact model {1e3 * c['pd_exact']:.3g} mrad "
+    ratio = rm["pd_arrival_mlp"] / rm["pd_gravity"]
+    arr = seeds("pd_arrival_mlp")
+    v = _C["cl_arrival_model_is_gravity_comp"].evaluate(
+        None if arr is None else (np.asarray(arr) / rm["pd_gravity"]).tolist())
+    out.append(_noted(
+        v, one,
+        f"Tracking RMSE over all joints (learned rows: mean over seeds): PD + G {1e3 * rm['pd_gravity']:.3g} mrad, "
+        f"PD + arrival MLP {1e3 * rm['pd_arrival_mlp']:.3g} mrad, PD alone {1e3 * rm['pd']:.3g} mrad; Table I's "
+        f"q-alone network gives {1e3 * rm['pd_arrival_q_mlp']:.3g} mrad "
+        f"({rm['pd_arrival_q_mlp'] / rm['pd_gravity']:.3g}× PD + G).",
+        "" if v.verdict != "fails" else
+        (" The arrival model does worse than gravity compensation: fed q̇_ref far outside the "
+         "|q̇| < 0.01 rad/s it was trained on, it extrapolates."
+         if ratio > 1 else " The arrival model does better than gravity compensation alone.")))
+    v = _C["cl_motion_model_tracks_better"].evaluate({"PD + motion MLP": seeds("pd_motion_mlp"),
+                                                      "PD + arrival MLP": arr})
+    out.append(_noted(
+        v, one,
+        f"PD + motion MLP {1e3 * rm['pd_motion_mlp']:.3g} mrad vs PD + G(q_ref) {1e3 * rm['pd_gravity']:.3g} mrad "
+        f"and PD + exact model {1e3 * rm['pd_exact']:.3g} mrad; its feedforward is "
+        f"{c['pd_motion_mlp']['ff_rmse']:.2g} N·m RMS off the exact torques (arrival model: "
+        f"{c['pd_arrival_mlp']['ff_rmse']:.2g})."))
+    out.append(_C["cl_feedforward_matters"].evaluate(
+        rm["pd"] / rm["pd_exact"],
+        note=f"PD alone {1e3 * rm['pd']:.3g} mrad, PD + exact model {1e3 * rm['pd_exact']:.3g} mrad "
              f"(gains kp = {', '.join(f'{v:.3g}' for v in cl['kp'])} N·m/rad)."))
     return out
 
 
 # == beyond the report (2): how much sensor noise gives the report's numbers =====================
-NOISE_LEARNERS = (("MLP (ours)", fit_mlp), ("LM-MLP (fitnet stand-in)", fit_lm_mlp),
-                  ("RBF network", fit_rbf))
-
-
 def noise_sweep(ds: Dataset, P: Params, plant: WristPlant) -> dict:
-    """Table II's three learners (one seed) on the arrival samples as measured through the sensor
-    model: encoder of noise_counts_per_rev, effort noise at each level of noise_effort_std.
+    """Table II's three learners (the seeds of ``seeds_of(P)``) on the arrival samples as measured
+    through the sensor model: encoder of noise_counts_per_rev, effort noise at each level of
+    noise_effort_std (one noise draw per level, shared by the seeds).
 
-    Returns {counts_per_rev, effort_noise_std (list), levels: [{learner: {train_rmse, test_rmse,
-    train_nrmse, test_nrmse (against the noisy effort, as the report measured),
-    test_rmse_clean (against the noise-free effort)}}]}.
+    Returns {counts_per_rev, effort_noise_std (list), seeds, levels: [{learner: mean_over_seeds'
+    errors (against the noisy effort, as the report measured, with ``*_seeds``) and
+    test_rmse_clean (against the noise-free effort; and its ``_seeds``)}]}.
     """
     s = split(len(ds), P)
     levels = []
@@ -704,52 +807,61 @@ def noise_sweep(ds: Dataset, P: Params, plant: WristPlant) -> dict:
         dm = plant.measure(ds, P.noise_counts_per_rev, std, _stream(P, 2, i))
         X = zscore(dm.features(FEATURES["q,dq"]))
         row = {}
-        for label, fit in NOISE_LEARNERS:
-            model, res = fit(X, dm.tau, s, P, P.seed)
-            row[label] = {f"{part}_{m}": res[part][m] for part in ("train", "test") for m in ("rmse", "nrmse")}
-            row[label]["test_rmse_clean"] = metrics.rmse(ds.tau[s.test], model.predict(X[s.test]))
+        for label in LEARNERS:
+            fits = FITS[label](X, dm.tau, s, P, seeds_of(P))
+            clean = [metrics.rmse(ds.tau[s.test], model.predict(X[s.test])) for model, _ in fits]
+            row[label] = {**mean_over_seeds([res for _, res in fits]),
+                          "test_rmse_clean": float(np.mean(clean)), "test_rmse_clean_seeds": clean}
         levels.append(row)
     return {"counts_per_rev": P.noise_counts_per_rev, "effort_noise_std": list(P.noise_effort_std),
-            "levels": levels}
+            "seeds": seeds_of(P), "levels": levels}
+
+
+NOISE_CRITERIA = ("error_level", "mlp_beats_lm_mlp", "mlp_beats_rbf", "rbf_fits_train_best")
+
+
+def noise_verdicts(sweep: dict) -> dict[str, list[str]]:
+    """The verdict level of each of the scorecard's four learner claims (``learner_verdicts``, the
+    same declared tests) at each noise level: {criterion: [level per noise level]}."""
+    out = {k: [] for k in NOISE_CRITERIA}
+    for row in sweep["levels"]:
+        lv = learner_verdicts(row)
+        for k in NOISE_CRITERIA:
+            out[k].append(lv[k].verdict)
+    return out
 
 
 def noise_summary(sweep: dict) -> dict:
-    """At which noise levels the report's numbers and ranking appear (the scorecard's criteria):
-    error_level (MLP test NRMSE within a factor 2 of the report's), mlp_beats_lm_mlp,
-    mlp_beats_rbf, rbf_fits_train_best. {criterion: [levels where it holds]}, and "all"."""
-    p_nrmse = PAPER_TABLE1["q,dq"]["test_nrmse"]
-    out = {k: [] for k in ("error_level", "mlp_beats_lm_mlp", "mlp_beats_rbf", "rbf_fits_train_best", "all")}
-    for std, row in zip(sweep["effort_noise_std"], sweep["levels"]):
-        mlp, lm, rbf = (row[k] for k, _ in NOISE_LEARNERS)
-        ok = {"error_level": p_nrmse / 2 <= mlp["test_nrmse"] <= 2 * p_nrmse,
-              "mlp_beats_lm_mlp": mlp["test_rmse"] < lm["test_rmse"],
-              "mlp_beats_rbf": mlp["test_rmse"] < rbf["test_rmse"],
-              "rbf_fits_train_best": (rbf["train_rmse"] < min(mlp["train_rmse"], lm["train_rmse"])
-                                      and rbf["test_rmse"] > mlp["test_rmse"])}
-        ok["all"] = all(ok.values())
-        for k, v in ok.items():
-            if v:
-                out[k].append(std)
+    """Where each criterion of ``noise_verdicts`` holds: {criterion: [noise levels], "all": [levels
+    where all four hold], "untestable": [levels where one cannot be decided]} (numbers only, for
+    results.json's metrics)."""
+    verdicts, stds = noise_verdicts(sweep), sweep["effort_noise_std"]
+    out = {k: [x for x, v in zip(stds, verdicts[k]) if v == "holds"] for k in NOISE_CRITERIA}
+    out["all"] = [x for i, x in enumerate(stds) if all(verdicts[k][i] == "holds" for k in NOISE_CRITERIA)]
+    out["untestable"] = [x for i, x in enumerate(stds) if any(verdicts[k][i] == "untestable" for k in NOISE_CRITERIA)]
     return out
 
 
 def noise_verdict(summary: dict) -> str:
-    """One sentence a level: where the report's error level and its ranking appear."""
+    """One sentence a criterion: at which noise levels it holds (across the seed interval)."""
     def levels(k):
         v = summary[k]
         return ", ".join(f"{x:g}" for x in v) + " N·m" if v else "no level of the grid"
-    return (f"Report's error level (test NRMSE 0.15 within ×2): {levels('error_level')}. "
+    text = (f"Where the scorecard's tests hold on the noisy effort (across the seed interval): report's error "
+            f"level (test NRMSE within ×{ERROR_FACTOR:g} of 0.1466): {levels('error_level')}. "
             f"MLP beats LM-MLP: {levels('mlp_beats_lm_mlp')}; MLP beats RBF: {levels('mlp_beats_rbf')}; "
-            f"RBF lowest train but higher test: {levels('rbf_fits_train_best')}. "
-            f"All four together: {levels('all')}.")
+            f"RBF lowest training RMSE: {levels('rbf_fits_train_best')}. All four together: {levels('all')}.")
+    if summary["untestable"]:
+        text += f" Undecided at {levels('untestable')}" + (f": {ONE_SEED}" if not any(
+            summary[k] for k in NOISE_CRITERIA) else " (a claim there is untestable).")
+    return text
 
 
 def noise_rows(sweep: dict):
-    labels = [k for k, _ in NOISE_LEARNERS]
-    header = (("effort noise std (N·m)",) + tuple(f"test NRMSE {k}" for k in labels)
-              + tuple(f"train / test RMSE {k} (N·m)" for k in labels))
-    rows = [(std,) + tuple(row[k]["test_nrmse"] for k in labels)
-            + tuple(f"{row[k]['train_rmse']:.4g} / {row[k]['test_rmse']:.4g}" for k in labels)
+    header = (("effort noise std (N·m)",) + tuple(f"test NRMSE {k}" for k in LEARNERS)
+              + tuple(f"train / test RMSE {k} (N·m)" for k in LEARNERS))
+    rows = [(std,) + tuple(row[k]["test_nrmse"] for k in LEARNERS)
+            + tuple(f"{row[k]['train_rmse']:.4g} / {row[k]['test_rmse']:.4g}" for k in LEARNERS)
             for std, row in zip(sweep["effort_noise_std"], sweep["levels"])]
     return header, rows
 
@@ -761,7 +873,7 @@ def plot_noise(sweep: dict, t2: dict, summary: dict):
 
     std = np.asarray(sweep["effort_noise_std"])
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.0))
-    for i, (label, _) in enumerate(NOISE_LEARNERS):
+    for i, label in enumerate(LEARNERS):
         nrmse = [row[label]["test_nrmse"] for row in sweep["levels"]]
         rmse = np.array([row[label]["test_rmse"] for row in sweep["levels"]])
         style = dict(color=f"C{i}", marker="os^"[i], ms=7 - 1.5 * i, label=label)
