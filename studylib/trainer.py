@@ -35,6 +35,7 @@ import numpy as np
 import torch
 from torch import nn
 from .progress import tqdm
+from .seeds import check_seeds
 
 __all__ = ["set_seed", "reproducible", "TrainConfig", "History", "train", "split_indices", "train_seeds",
            "AdversarialStep", "AdversarialHistory", "train_adversarial"]
@@ -338,12 +339,7 @@ def _restore_seed(model: nn.Module, seed_index: int, state: dict[str, torch.Tens
 
 
 def _check_seeds(seeds, params: list[torch.Tensor]) -> list[int]:
-    seeds = [seeds] if isinstance(seeds, (int, np.integer)) and not isinstance(seeds, bool) else list(seeds)
-    if not seeds:
-        raise ValueError("seeds must hold at least one seed")
-    for s in seeds:
-        if isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 0:
-            raise ValueError(f"seeds must be non-negative ints, got {s!r}")
+    seeds = list(check_seeds(seeds))
     for p in params:
         if p.ndim == 0 or p.shape[0] != len(seeds):
             raise ValueError(

@@ -49,6 +49,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from ..seeds import check_seeds
 from ..trainer import TrainConfig, split_indices, train
 from .base import Learner, check_X, loss_function
 
@@ -95,16 +96,6 @@ def _check_hidden(hidden) -> tuple[int, ...]:
         if isinstance(h, bool) or not isinstance(h, (int, np.integer)) or h < 1:
             raise ValueError(f"hidden must be a positive int or a sequence of positive ints, got {hidden!r}")
     return tuple(int(h) for h in sizes)
-
-
-def _check_seeds(seeds) -> tuple[int, ...]:
-    seeds = (seeds,) if isinstance(seeds, (int, np.integer)) and not isinstance(seeds, bool) else tuple(seeds)
-    if not seeds:
-        raise ValueError("seeds must hold at least one seed")
-    for s in seeds:
-        if isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 0:
-            raise ValueError(f"seeds must be non-negative ints, got {s!r}")
-    return tuple(int(s) for s in seeds)
 
 
 def _positive(name: str, value) -> float:
@@ -188,7 +179,7 @@ class DeLaNNet(nn.Module):
         _choice("potential_activation", potential_activation, OUTPUT_ACTIVATIONS)
         n = self.n_dof = int(n_dof)
         self.hidden = _check_hidden(hidden)
-        self.seeds = _check_seeds(seeds)
+        self.seeds = check_seeds(seeds)
         self.activation = activation
         self.diag_activation, self.potential_activation = diag_activation, potential_activation
         if not (diag_shift >= 0 and math.isfinite(diag_shift)):
@@ -490,7 +481,7 @@ class DeLaNRegressor(Learner):
                 X, Y, X_val, Y_val = X[fit_idx], Y[fit_idx], X[val_idx], Y[val_idx]
             else:
                 X_val, Y_val = X, Y
-        seeds = _check_seeds(self.seeds)
+        seeds = check_seeds(self.seeds)
         offset, scale = self._q_map(X[:, :n])
         self.model_ = DeLaNNet(n, self.hidden, self.activation, seeds, offset, scale, self.diag_activation,
                                self.potential_activation,

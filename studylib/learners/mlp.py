@@ -14,6 +14,7 @@ from torch import nn
 
 from sklearn.preprocessing import MinMaxScaler, StandardScaler
 
+from ..seeds import check_seeds
 from ..trainer import TrainConfig
 from .base import TorchLearner
 
@@ -85,10 +86,8 @@ class SeedBatchedMLP(nn.Module):
         super().__init__()
         from ..trainer import set_seed
 
-        if not seeds:
-            raise ValueError("seeds must hold at least one seed")
         self.activation, self.negative_slope = activation, float(negative_slope)
-        self.seeds = tuple(int(x) for x in seeds)
+        self.seeds = check_seeds(seeds)
         self.shape = (int(n_in), _check_hidden(hidden), int(n_out))
         nets = []
         for seed in self.seeds:
@@ -200,10 +199,7 @@ class MLPRegressor(TorchLearner):
     def _seed_list(self) -> tuple[int, ...] | None:
         if self.seeds is None:
             return None
-        seeds = tuple(self.seeds)
-        if not seeds or any(isinstance(x, bool) or not isinstance(x, (int, np.integer)) or x < 0 for x in seeds):
-            raise ValueError(f"seeds must be a non-empty sequence of non-negative ints, got {self.seeds!r}")
-        return tuple(int(x) for x in seeds)
+        return check_seeds(self.seeds)
 
     def _fit(self, X, Y, X_val, Y_val):
         seeds = self._seed_list()
