@@ -322,6 +322,59 @@ class Body:
         return np.array(self.client.calculateInverseDynamics(self.id, _floats(q, self.n), zeros, zeros))
 
 
+class RigidModel:
+    """A plant's rigid-body model answered by PyBullet: one URDF loaded, on first use, in a session
+    of its own (no friction, no motors), the body every plant's ``inverse_dynamics``,
+    ``mass_matrix`` and ``gravity`` delegate to.
+
+    Each query takes one state, ``(n,)`` arrays (or sequences) giving ``(n,)`` / ``(n, n)``, or rows
+    ``(N, n)`` giving ``(N, n)`` / ``(N, n, n)``; rows are answered one by one through
+    :class:`Body`'s calls. ``setup(session, body)`` runs once after loading (a plant's extra
+    bodies or checks in the same session). :meth:`close` releases the session; the next query
+    reopens it.
+    """
+
+    def __init__(self, urdf: str, dt: float = 1e-3, setup=None):
+        self.urdf = urdf
+        self.dt = float(dt)
+        self.setup = setup
+        self.session: Session | None = None
+        self._body: Body | None = None
+
+    @property
+    def body(self) -> "Body":
+        """The loaded :class:`Body` (opening the session on first use)."""
+        if self.session is None:
+            self.session = Session(dt=self.dt)
+            self._body = self.session.load(self.urdf)
+            if self.setup is not None:
+                self.setup(self.session, self._body)
+        return self._body
+
+    def close(self) -> None:
+        if self.session is not None:
+            self.session.close()
+        self.session = self._body = None
+
+    @staticmethod
+    def _batched(fn, *arrays):
+        rows = [np.atleast_2d(np.asarray(a, dtype=float)) for a in arrays]
+        out = np.array([fn(*r) for r in zip(*rows)])
+        return out[0] if np.ndim(arrays[0]) == 1 else out
+
+    def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
+        """M(q) qdd + C(q, qd) qd + g(q), no friction: (n,) or (N, n) N·m."""
+        return self._batched(self.body.inverse_dynamics, q, qd, qdd)
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """M(q): (n, n) or (N, n, n) kg·m²."""
+        return self._batched(self.body.mass_matrix, q)
+
+    def gravity(self, q) -> np.ndarray:
+        """g(q): (n,) or (N, n) N·m (what the motors must supply to hold still)."""
+        return self._batched(self.body.gravity, q)
+
+
 class Recorder:
     """Collects per-step samples in Python lists; ``dataset()`` vectorises once at the end.
 

@@ -216,3 +216,28 @@ def test_loop_closure_bad_arguments():
             LoopClosure(body, 3, (0.18, 0, 0), 1, (0.2, 0, 0), independent=(0,), rows=(0, 1))
         with pytest.raises(ValueError, match="independent"):
             LoopClosure(body, 3, (0.18, 0, 0), 1, (0.2, 0, 0), independent=(0, 7), rows=(0, 1))
+
+
+def test_rigid_model_answers_one_state_or_rows_and_reopens_after_close():
+    from studylib.sim import RigidModel
+
+    calls = []
+    model = RigidModel(chain_text(), dt=1e-3, setup=lambda session, body: calls.append(body.n))
+    assert model.session is None, "nothing opened before the first query"
+    rng = np.random.default_rng(1)
+    Q, V, A = (rng.normal(size=(4, 3)) for _ in range(3))
+    with Session() as s:
+        body = s.load(chain_text())
+        for i in range(4):
+            np.testing.assert_array_equal(model.inverse_dynamics(Q[i], V[i], A[i]),
+                                          body.inverse_dynamics(Q[i], V[i], A[i]))
+            np.testing.assert_array_equal(model.mass_matrix(Q[i]), body.mass_matrix(Q[i]))
+            np.testing.assert_array_equal(model.gravity(list(Q[i])), body.gravity(Q[i]))
+    assert model.inverse_dynamics(Q, V, A).shape == (4, 3) and model.mass_matrix(Q).shape == (4, 3, 3)
+    assert model.gravity(Q[0]).shape == (3,) and calls == [3], "setup runs once, after loading"
+    before = model.gravity(Q)
+    model.close()
+    assert model.session is None
+    np.testing.assert_array_equal(model.gravity(Q), before)
+    assert calls == [3, 3]
+    model.close()

@@ -62,7 +62,7 @@ from .. import urdf as U
 from ..dataset import Dataset
 from ..progress import tqdm
 from ..signals import downsample, moving_average
-from ..sim import Session, _load_pybullet, coulomb_motors
+from ..sim import RigidModel, Session, _load_pybullet, coulomb_motors
 
 PI = math.pi
 
@@ -425,8 +425,7 @@ class _DHArm:
         tool = (1e-6, (0.0, 0.0, 0.0), (1e-9, 1e-9, 1e-9, 0.0, 0.0, 0.0))  # as in _urdf, at frame n
         self._rne_links = [(m, c, I) for _, m, c, I, _ in links[:-1]]
         self._rne_links.append(U.combine_inertials([links[-1][1:4], tool]))
-        self._model_session = None
-        self._model_body = None
+        self.model = RigidModel(self.urdf_nominal, dt=params.dt, setup=self._setup_checks)
         self.last_run: dict = {}
 
     # -- built by each arm ---------------------------------------------------------------------
@@ -472,39 +471,29 @@ class _DHArm:
 
     # -- the nominal model (the paper's analytical model) --------------------------------------
     def _model(self):
-        if self._model_session is None:
-            self._model_session = Session(dt=self.params.dt)
-            self._model_body = self._model_session.load(self.urdf_nominal)
-            self._setup_checks(self._model_session, self._model_body)
-        return self._model_body
+        """The nominal body (sim.RigidModel's, in the session the feasibility checks share)."""
+        return self.model.body
 
     def _setup_checks(self, session, body) -> None:
         pass
 
     def close(self) -> None:
         """Release the PyBullet session of the model and the feasibility checks."""
-        if self._model_session is not None:
-            self._model_session.close()
-        self._model_session = self._model_body = None
-
-    def _batched(self, fn, *arrays):
-        rows = [np.atleast_2d(np.asarray(a, dtype=float)) for a in arrays]
-        out = np.array([fn(*r) for r in zip(*rows)])
-        return out[0] if np.ndim(arrays[0]) == 1 else out
+        self.model.close()
 
     def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
         """The analytical model: rigid-body RNE on the NOMINAL (published) parameters, no friction,
         (n,) or (N, n) N·m (N for a prismatic joint): PyBullet's on the nominal body, equal to
         our own :meth:`rne` to round-off (tested)."""
-        return self._batched(self._model().inverse_dynamics, q, qd, qdd)
+        return self.model.inverse_dynamics(q, qd, qdd)
 
     def mass_matrix(self, q) -> np.ndarray:
         """Nominal M(q): (n, n) or (N, n, n)."""
-        return self._batched(self._model().mass_matrix, q)
+        return self.model.mass_matrix(q)
 
     def gravity(self, q) -> np.ndarray:
         """Nominal gravity torques g(q): (n,) or (N, n)."""
-        return self._batched(self._model().gravity, q)
+        return self.model.gravity(q)
 
     def real_inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
         """The REAL arm's rigid-body torques (its friction excluded): mass_factor × the nominal

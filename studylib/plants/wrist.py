@@ -26,7 +26,7 @@ import numpy as np
 
 from .. import urdf as U
 from ..progress import tqdm
-from ..sim import Recorder, Session, TorqueLoop, coulomb_viscous
+from ..sim import Recorder, RigidModel, Session, TorqueLoop, coulomb_viscous
 from .base import Dataset
 
 _DEG = math.pi / 180.0
@@ -143,39 +143,25 @@ class WristPlant:
     def __init__(self, params: WristParams | None = None):
         self.params = params if params is not None else WristParams()
         self.urdf = wrist_urdf(self.params)
-        self._model_session = None
-        self._model_body = None
+        self.model = RigidModel(self.urdf, dt=self.params.dt)
         self.last_run: dict = {}
 
     def close(self) -> None:
         """Release the PyBullet session that answers model queries (reopened on demand)."""
-        if self._model_session is not None:
-            self._model_session.close()
-        self._model_session = self._model_body = None
+        self.model.close()
 
-    # -- the plant's own model -------------------------------------------------------------------
-    def _model(self):
-        if self._model_session is None:
-            self._model_session = Session(dt=self.params.dt)
-            self._model_body = self._model_session.load(self.urdf)
-        return self._model_body
-
-    def _batched(self, fn, *arrays):
-        rows = [np.atleast_2d(np.asarray(a, dtype=float)) for a in arrays]
-        out = np.array([fn(*r) for r in zip(*rows)])
-        return out[0] if np.ndim(arrays[0]) == 1 else out
-
+    # -- the plant's own model (sim.RigidModel) --------------------------------------------------
     def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
         """Rigid-body torques (3,) or (N, 3) N·m = M(q)qdd + C(q, qd)qd + g(q), no friction."""
-        return self._batched(self._model().inverse_dynamics, q, qd, qdd)
+        return self.model.inverse_dynamics(q, qd, qdd)
 
     def mass_matrix(self, q) -> np.ndarray:
         """M(q): (3, 3) or (N, 3, 3) kg·m²."""
-        return self._batched(self._model().mass_matrix, q)
+        return self.model.mass_matrix(q)
 
     def gravity(self, q) -> np.ndarray:
         """Gravity torques g(q): (3,) or (N, 3) N·m (what the motors must supply to hold still)."""
-        return self._batched(self._model().gravity, q)
+        return self.model.gravity(q)
 
     def friction(self, qd) -> np.ndarray:
         """Friction torque acting ON the joints, (…, 3) N·m: -b·qd - fc·tanh(qd / v_eps)."""
