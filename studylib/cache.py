@@ -102,8 +102,8 @@ def _imported_files(path: Path, root: Path) -> set[Path]:
     for node in ast.walk(tree):
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
             lazy |= {f for f in _imports_in(node, package, root) if path.parent in f.parents}
-    eager = _imports_in(ast.Module(body=[n for n in tree.body if not isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))],
-                                   type_ignores=[]), package, root)
+    top = [n for n in tree.body if not isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))]
+    eager = _imports_in(ast.Module(body=top, type_ignores=[]), package, root)
     return (_imports_in(tree, package, root) - lazy) | eager
 
 

@@ -1,4 +1,5 @@
-"""Simulated plants. Each module builds one plant; every plant returns a :class:`Dataset`.
+"""Simulated plants. Each module builds one plant; every plant is a :class:`Plant` (``params``,
+``dataset(...)``, ``snapshot(...)``; see :mod:`studylib.plants.base`).
 
 Import a plant from its own module (``from studylib.plants.wrist import WristPlant``). The names
 below are also reachable here, each loaded on first use, so importing this package (for
@@ -7,6 +8,7 @@ follow only the plants it imports itself.
 """
 
 from ..dataset import Dataset
+from .base import Plant
 
 _LAZY = {"WristPlant": "wrist", "MicoPlant": "arms", "FetchPlant": "arms", "Arm2RPlant": "arm2r",
          "FinPlant": "fin", "FlexurePlant": "flexure"}
@@ -20,4 +22,4 @@ def __getattr__(name: str):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-__all__ = ["Dataset", *_LAZY]
+__all__ = ["Dataset", "Plant", *_LAZY]

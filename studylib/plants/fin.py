@@ -326,8 +326,8 @@ class FinPlant:
         p = self.params
         return {**asdict(p), "plate_mass": p.plate_mass}
 
-    def run(self, theta, omega, flap_samples: int, seed: int = 0, pause_s: float = 5.0,
-            progress: bool = False, desc: str = "fin") -> FinRun:
+    def dataset(self, theta, omega, flap_samples: int, seed: int = 0, pause_s: float = 5.0,
+                progress: bool = False, desc: str = "fin") -> FinRun:
         """Replay sequences of servo commands; record the mount F/T at ``fs``.
 
         theta (n_seq, n_flaps) deg: the commanded angles; omega (n_seq, n_flaps) deg/s: the
@@ -376,6 +376,8 @@ class FinPlant:
             fin.close()
         noise = sensor_noise(n_seq * per_seq, p, rng).reshape(n_seq, per_seq, 6)
         return FinRun(ft=out + noise, ft_clean=out, theta=ang, t=np.arange(per_seq) / p.fs)
+
+    run = dataset  # the old name of the one data method (plants.base.Plant), until study 02 calls dataset
 
     def snapshot(self, theta_deg: float = 110.0, bend: float = 0.25, width: int = 480,
                  height: int = 360) -> np.ndarray:

@@ -637,8 +637,8 @@ class FlexurePlant:
                 return [px0 - d * ux, py0 - d * uy, pz0 - d * uz]
         return law, shift
 
-    def run(self, q_ref, feedforward=None, offset_group: int = 0, kp: float | None = None,
-            kd: float | None = None, q0=None, progress: bool = True, desc: str = "flexure run") -> Dataset:
+    def dataset(self, q_ref, feedforward=None, offset_group: int = 0, kp: float | None = None,
+                kd: float | None = None, q0=None, progress: bool = True, desc: str = "flexure run") -> Dataset:
         """Track the arm references q_ref (N, 2) rad with the PD loop (+ feedforward) at dt.
 
         Per step k, from the encoders (Y quantised to ``encoder_resolution``) and a velocity
@@ -742,6 +742,8 @@ class FlexurePlant:
                        extras={"q_true": q_true, "q_ref": q_ref.copy(), "F_ff": ff.copy(), "F_fb": F_fb,
                                "xy": self._stage_xy(q_true, np.frombuffer(rec["pb"]))},
                        meta=json.loads(json.dumps(meta)))
+
+    run = dataset  # the old name of the one data method (plants.base.Plant), until study 01 calls dataset
 
     def _stage_xy(self, q, phi_b) -> np.ndarray:
         """Stage position (N, 2) m from home: coupler B's closure point, from the arm angle q_x,
