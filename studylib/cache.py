@@ -89,11 +89,23 @@ def _module_name(path: Path, root: Path) -> str:
     return ".".join(parts)
 
 
+_IMPORTS: dict[tuple[str, str, bytes], frozenset[Path]] = {}  # (file, root, its SHA-256) -> its imports
+
+
 def _imported_files(path: Path, root: Path) -> set[Path]:
-    """Package-internal module files that ``path`` imports (anywhere in it, functions included)."""
+    """Package-internal module files that ``path`` imports (anywhere in it, functions included);
+    remembered per file content, so a file is parsed once while it is unchanged."""
+    data = path.read_bytes()
+    memo = (str(path), str(root), hashlib.sha256(data).digest())
+    if memo not in _IMPORTS:
+        _IMPORTS[memo] = frozenset(_parse_imports(path, root, data))
+    return set(_IMPORTS[memo])
+
+
+def _parse_imports(path: Path, root: Path, data: bytes) -> set[Path]:
     name = _module_name(path, root)
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
-    tree = ast.parse(path.read_bytes(), filename=str(path))
+    tree = ast.parse(data, filename=str(path))
     if path.name != "__init__.py":
         return _imports_in(tree, package, root)
     # a package's lazy imports of its own members (a registry such as studies._registry, a

@@ -27,6 +27,7 @@ again.
 
 from __future__ import annotations
 
+import ast
 import contextlib
 import dataclasses
 import hashlib
@@ -157,13 +158,14 @@ def _code_cells(notebook: dict) -> list[str]:
 def notebook_sources(notebook: Path) -> list[Path]:
     """The studylib module files a notebook's code imports, and theirs, transitively (nothing
     left out). A cell that does not parse as Python counts as importing the whole package."""
-    files: set[Path] = set()
+    parsed = []
     for src in _code_cells(json.loads(Path(notebook).read_text())):
         try:
-            files.update(cache.imported_source_files(src, skip=()))
+            ast.parse(src)
         except SyntaxError:
-            files.update(p for p in cache._PACKAGE_DIR.rglob("*.py") if "__pycache__" not in p.parts)
-    return sorted(files)
+            return sorted(p for p in cache._PACKAGE_DIR.rglob("*.py") if "__pycache__" not in p.parts)
+        parsed.append(src)
+    return cache.imported_source_files("\n".join(parsed), skip=())  # the imports of all cells, followed once
 
 
 def inputs(study: studies.Study, params) -> dict:
@@ -175,9 +177,13 @@ def inputs(study: studies.Study, params) -> dict:
     with contextlib.suppress(ValueError):
         files.update(cache.source_files(study.params, skip=()))  # a toy's may live outside studylib
     lock = _lock_file()
+    values = dict(params.as_dict())
+    for name in ("out_dir", "data_dir"):  # inside the checkout: relative, so a clone elsewhere matches
+        with contextlib.suppress(ValueError, TypeError):
+            values[name] = Path(values[name]).resolve().relative_to(repo_root()).as_posix()
     parts = {
         "notebook": _sha256(nb.read_bytes()),
-        "params": _sha256(json.dumps(params.as_dict(), sort_keys=True, default=repr).encode()),
+        "params": _sha256(json.dumps(values, sort_keys=True, default=repr).encode()),
         "code": cache.files_digest(sorted(files)),
         "environment.lock": _sha256(lock.read_bytes()) if lock.is_file() else None,
     }

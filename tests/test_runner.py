@@ -152,3 +152,18 @@ def test_a_paper_batch_regenerates_the_parent_index(checkout, tmp_path, monkeypa
     shutil.copytree(figures / results.PAPER_DIR / "toy_plain", lone / "toy_plain")
     runner.write_indexes(lone)
     assert (lone / "README.md").exists() and not (lone.parent / "README.md").exists()
+
+
+def test_inputs_name_folders_inside_the_checkout_relative_to_it(checkout, tmp_path, monkeypatch):
+    from studylib import studies
+
+    plain = _toys(tmp_path / "nb")[2]
+    digests = []
+    for clone in ("a", "b"):
+        root = tmp_path / clone
+        monkeypatch.setattr(runner, "repo_root", lambda root=root: root)
+        P = studies.resolve(plain, "ci", out_dir=root / "figures" / plain.name, data_dir=root / "data")
+        digests.append(runner.inputs(plain, P)["parts"]["params"])
+    assert digests[0] == digests[1], "two clones at other paths, the same parameters"
+    outside = studies.resolve(plain, "ci", out_dir=tmp_path / "elsewhere" / plain.name, data_dir=root / "data")
+    assert runner.inputs(plain, outside)["parts"]["params"] != digests[1]
