@@ -479,7 +479,8 @@ def claims(m: dict) -> list[claims_engine.Verdict]:
     pts = {float(x): v for x, v in zip(learn["x"], learn["sets_pct_seeds"])}
     path = " → ".join(f"{np.mean(v):.2f} % at {it:,}" for it, v in zip(learn["iterations"], learn["sets_pct_seeds"]))
     out.append(_C["converges"].evaluate(
-        pts, note=f"Mean error on the sets {path} iterations ({n} seeds; relative changes paired by seed)."))
+        pts, note=(f"Mean error on the sets {path} iterations ({n} seeds; relative changes paired by seed; "
+                   "the interval shown is that of the fall up to the paper's count).")))
 
     un = paper["unseen"]
     out.append(_C["generalises_unseen"].evaluate(
