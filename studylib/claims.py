@@ -430,15 +430,18 @@ class Trend(Claim):
     def _flat(self, values, ref, xs) -> tuple[str, str]:
         levels, reasons = [], []
         for x in xs:
-            d = difference(values[ref], values[x], self.relative)
-            d = Quantity(abs(d.mean), 0.0, max(abs(d.lo), abs(d.hi)), d.n)
+            signed = difference(values[ref], values[x], self.relative)
+            d = Quantity(abs(signed.mean), 0.0, max(abs(signed.lo), abs(signed.hi)), signed.n)
             level, _ = _level_of_bound(d, "<=", self.tol, None)
             levels.append(level)
             if level != "holds":
-                reasons.append(f"x = {x}: {d.mean:+.3g}" + (f" (up to {d.hi:.3g})" if level == "partial" else ""))
+                fmt = (lambda v: f"{v:+.1%}") if self.relative else (lambda v: f"{v:+.3g}")
+                reasons.append(f"x = {x} vs {ref}: {fmt(signed.mean)}"
+                               + (f" (interval {fmt(signed.lo)} to {fmt(signed.hi)})" if level == "partial" else ""))
         level = _combine(levels)
+        tol = f"{self.tol:.0%}" if self.relative else f"{self.tol:.3g}"
         return level, ("" if level == "holds" else
-                       f"{'Partial' if level == 'partial' else 'Not flat'} within ±{self.tol:.3g}: " + ", ".join(reasons) + ".")
+                       f"{'Partial' if level == 'partial' else 'Not flat'} within ±{tol}: " + ", ".join(reasons) + ".")
 
     def evaluate(self, values: Mapping[Any, Any], note: str = "") -> Verdict:
         xs = sorted(values)
