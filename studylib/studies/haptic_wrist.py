@@ -773,9 +773,9 @@ def closed_loop_claims(cl: dict) -> list[engine.Verdict]:
         f"q-alone network gives {1e3 * rm['pd_arrival_q_mlp']:.3g} mrad "
         f"({rm['pd_arrival_q_mlp'] / rm['pd_gravity']:.3g}× PD + G).",
         "" if v.verdict != "fails" else
-        (" The arrival model does worse than gravity compensation: fed q̇_ref far outside the "
+        ("The arrival model does worse than gravity compensation: fed q̇_ref far outside the "
          "|q̇| < 0.01 rad/s it was trained on, it extrapolates."
-         if ratio > 1 else " The arrival model does better than gravity compensation alone.")))
+         if ratio > 1 else "The arrival model does better than gravity compensation alone.")))
     v = _C["cl_motion_model_tracks_better"].evaluate({"PD + motion MLP": seeds("pd_motion_mlp"),
                                                       "PD + arrival MLP": arr})
     out.append(_noted(
