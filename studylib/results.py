@@ -94,7 +94,18 @@ def format_value(v) -> str:
         return f"{v:.4g}"
     if isinstance(v, (list, tuple)):
         return ", ".join(format_value(x) for x in v)
+    if isinstance(v, dict):
+        return ", ".join(f"{k}: {format_value(x)}" for k, x in v.items())
+    if v is None:
+        return "—"
     return str(v)
+
+
+def _with_interval(value, ivl) -> str:
+    text = format_value(value)
+    if isinstance(ivl, list) and len(ivl) == 2 and all(isinstance(x, (int, float)) for x in ivl):
+        text += f" [{format_value(ivl[0])}, {format_value(ivl[1])}]"
+    return text
 
 
 def markdown_table(header, rows) -> str:
@@ -113,15 +124,15 @@ MARKS = {"holds": "✅ holds", "partial": "🟡 partial", "fails": "❌ fails", 
 
 
 def _ours(c) -> str:
-    ours = c["ours"]
+    """Our value with its seed interval; for a set (Every, Order, Choice), each item with its own."""
+    ours, ivl = c["ours"], c.get("interval")
     if isinstance(ours, dict):
-        text = ", ".join(f"{k}: {format_value('—' if v is None else v)}" for k, v in ours.items())
-    else:
-        text = "—" if ours is None else format_value(ours)
-    ivl = c.get("interval")
-    if isinstance(ivl, list) and len(ivl) == 2 and all(isinstance(v, (int, float)) for v in ivl):
-        text += f" [{format_value(ivl[0])}, {format_value(ivl[1])}]"
-    return text
+        per_item = ivl if isinstance(ivl, dict) else {}
+        text = ", ".join(f"{k}: {_with_interval(v, per_item.get(k))}" for k, v in ours.items())
+        return text + (f" (difference [{format_value(ivl[0])}, {format_value(ivl[1])}])"
+                       if isinstance(ivl, list) and len(ivl) == 2 and all(isinstance(x, (int, float)) for x in ivl)
+                       else "")
+    return _with_interval(ours, ivl)
 
 
 def _paper(c) -> str:
