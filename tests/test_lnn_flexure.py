@@ -498,3 +498,13 @@ def test_fnn_job_keeps_every_seeds_train_and_test_error():
     assert out["test_mae_seeds"][out["best"]] == pytest.approx(out["test_mae"])
     assert out["train_mae_seeds"][out["best"]] == pytest.approx(out["train_mae"])
     assert out["fit"].predict_all(job.X_test).shape == (2, 5, 2) and "fit" not in lf.numbers(out)
+
+
+def test_default_compares_learners_on_three_seeds_and_keeps_the_training_depth():
+    """Issue 14: every comparison of learners in default on >= 3 seeds, paid for by breadth (one
+    LNN sample count fewer), never by shorter training of a cell it keeps."""
+    d = studies.resolve(lf.STUDY, "default")
+    assert min(d.lnn_seeds, d.study_seeds, d.fnn_seeds, d.fnn_study_seeds) >= 3
+    assert (d.lnn_epochs, d.study_epochs, d.fnn_epochs, d.fnn_study_epochs) == ((40, 10, 10), (5, 1, 1), (20, 10), (16, 8))
+    assert d.sample_counts == (5000, 20000, 50000)  # 3,500 / 14,000 / 35,000 training: the levels_off test's points
+    assert lf.FNN_ACTIVATIONS == lf.LNN_ACTIVATIONS == ("softplus", "sigmoid", "relu", "tanh")
