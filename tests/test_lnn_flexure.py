@@ -7,7 +7,9 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from studylib import studies
+from studylib import claims as engine
+from studylib import parallel, studies
+from studylib.cache import Cache
 from studylib.dataset import Dataset
 from studylib.params import ParameterError
 from studylib.studies import lnn_flexure as lf
@@ -180,10 +182,10 @@ def test_every_declared_claim_is_scored_once_and_the_rows_are_strict_json():
 
     vs = lf.claims(*_inputs())
     assert [v.id for v in vs] == [c.id for c in lf.STUDY.claims] and len(vs) == 14
-    lf.claims_engine.check_declared(lf.STUDY.claims, vs)
+    engine.check_declared(lf.STUDY.claims, vs)
     json.dumps([v.row() for v in vs], allow_nan=False)
     beyond = [c.id for c in lf.CLAIMS if c.beyond]
-    assert beyond == ["lnn_extrapolates_better"] and lf._C["lnn_extrapolates_better"].paper_value is None
+    assert beyond == ["lnn_extrapolates_better"] and {c.id: c for c in lf.CLAIMS}[beyond[0]].paper_value is None
 
 
 def test_claims_hold_on_paper_like_numbers_and_each_flip_fails():
@@ -262,11 +264,14 @@ def test_grids_a_profile_cannot_decide_are_untestable():
         assert v[cid] == "untestable", (cid, v[cid])
 
 
-def test_the_claims_module_computes_no_verdict_by_hand():
-    import inspect
+def test_the_package_computes_no_verdict_by_hand():
     import re
+    from pathlib import Path
 
-    assert not re.findall(r"\bholds\s*=(?!=)", inspect.getsource(lf))
+    files = sorted(Path(lf.__file__).parent.glob("*.py"))
+    assert {f.name for f in files} >= {"__init__.py", "data.py", "models.py", "evaluation.py", "claims.py", "figures.py"}
+    for f in files:
+        assert not re.findall(r"\bholds\s*=(?!=)", f.read_text()), f.name
 
 
 # -- the pipeline on a stand-in plant --------------------------------------------------------------
@@ -328,8 +333,8 @@ class _FakePlant:
 def fake(monkeypatch, tmp_path):
     from studylib import trajectories
 
-    monkeypatch.setattr(lf, "_plant", lambda params=None: _FakePlant())
-    monkeypatch.setattr(lf, "_plant_code", lambda: (trajectories,))
+    monkeypatch.setattr(lf.data, "_plant", lambda params=None: _FakePlant())
+    monkeypatch.setattr(lf.data, "_plant_code", lambda: (trajectories,))
     monkeypatch.setenv("STUDYLIB_JOBS", "1")
     monkeypatch.delenv("STUDYLIB_SCHEDULER", raising=False)
     return tmp_path
@@ -342,7 +347,7 @@ def test_pipeline_on_a_stand_in_plant(fake, P):
     n_set = len(range(int(P.train_trim / 1e-3), int((P.train_duration - P.train_trim) / 1e-3), P.store_every))
     assert len(data.all) == 9 * n_set
     np.testing.assert_array_equal(np.unique(data.all.extras["group"][-n_set:]), [1])
-    assert list(lf.Cache(P.data_dir).root.glob(f"{lf.NAME}/train/*.npz")), "cached"
+    assert list(Cache(P.data_dir).root.glob(f"{lf.NAME}/train/*.npz")), "cached"
     plant = _FakePlant()
     wb, wbm = lf.white_box(data, P, plant)
     # 8 physical columns are independent, 5 are combinations; plus the 4 offsets: 12
@@ -463,7 +468,7 @@ def test_identical_jobs_train_once_and_keep_their_labels(monkeypatch, P):
         ran.extend(items)
         return [{"label": j.label, "kept": j.keep_model, "n": len(ran)} for j in items]
 
-    monkeypatch.setattr(lf.parallel, "map", fake_map)
+    monkeypatch.setattr(parallel, "map", fake_map)
     out = lf.run_jobs([a, b, c], P, "test")
     assert len(ran) == 2 and [o["label"] for o in out] == ["main", "size/1x4", "other data"]
     assert out[0]["kept"] and out[1]["kept"] and out[0]["n"] == out[1]["n"]  # one training, model kept
@@ -508,3 +513,25 @@ def test_default_compares_learners_on_three_seeds_and_keeps_the_training_depth()
     assert (d.lnn_epochs, d.study_epochs, d.fnn_epochs, d.fnn_study_epochs) == ((40, 10, 10), (5, 1, 1), (20, 10), (16, 8))
     assert d.sample_counts == (5000, 20000, 50000)  # 3,500 / 14,000 / 35,000 training: the levels_off test's points
     assert lf.FNN_ACTIVATIONS == lf.LNN_ACTIVATIONS == ("softplus", "sigmoid", "relu", "tanh")
+
+
+def test_the_package_keeps_its_imports_at_the_top():
+    """Issue 18: no import inside a function of the study's modules."""
+    import ast
+    from pathlib import Path
+
+    for f in sorted(Path(lf.__file__).parent.glob("*.py")):
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                inner = [n for n in ast.walk(node) if isinstance(n, (ast.Import, ast.ImportFrom))]
+                assert not inner, f"{f.name}: {node.name} imports inside"
+
+
+def test_plot_functions_are_named_after_the_files_the_notebook_saves():
+    import json
+    import re
+
+    nb = json.loads(lf.STUDY.notebook.read_text())
+    code = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code")
+    pairs = re.findall(r"fig = lf\.plot_(\w+)\(.*\)\nrun\.figure\(fig, \"(\w+)\"\)", code)
+    assert len(pairs) == 7 and all(a == b for a, b in pairs), pairs
