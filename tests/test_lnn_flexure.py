@@ -197,7 +197,7 @@ def test_claims_hold_on_paper_like_numbers_and_each_flip_fails():
 
     flips = [
         ("wb_identifiable", lambda a: a[0].update(rank=13)),
-        ("wb_misfit_10pct", lambda a: a[0].update(misfit_peak_ratio_xy=[0.08, 0.2])),
+        ("wb_misfit_10pct", lambda a: a[0].update(misfit_ratio=0.01)),
         ("lnn_tanh_preferred", lnn_grid("activation", "relu", 0.05)),
         ("lnn_size_8x32", lnn_grid("size", "4x32", 0.05)),
         ("lnn_flat_above_14k", lambda a: a[1]["samples"].update({50000: _res(_three(0.05))})),
@@ -235,8 +235,10 @@ def test_defect_classes_do_not_come_out_holds():
     # "levels off" on a curve that never fell first
     never = {n: _res(_three(0.1)) for n in (5000, 20000, 50000)}
     assert run(lambda a: a[1].update(samples=never))["lnn_flat_above_14k"] == "fails"
-    # a per-channel statement: the mean of the channels (0.085) would pass, one channel does not
-    assert run(lambda a: a[0].update(misfit_peak_ratio_xy=[0.05, 0.12]))["wb_misfit_10pct"] == "fails"
+    # "about 10 %" is not a bound that a near-perfect white box also meets
+    assert run(lambda a: a[0].update(misfit_ratio=0.02))["wb_misfit_10pct"] == "fails"
+    assert run(lambda a: a[0].update(misfit_ratio=0.5))["wb_misfit_10pct"] == "fails"
+    # a per-channel statement: the mean of the channels would pass, one channel does not
     assert run(lambda a: a[3].update(peak_force_xy=[10.0, 2.0]))["table1_below_2pct"] == "fails"
     # overfitting by the point estimate only: the large net's test MAE is higher on the mean, not across seeds
     noisy = lambda a: a[2]["size"]["4x64"].update(test_mae_seeds=[0.05, 0.07, 0.075])  # noqa: E731

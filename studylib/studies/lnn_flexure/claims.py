@@ -20,6 +20,9 @@ FB_SMALL = 0.2    # §3.6 "significantly smaller than the estimated feedforward"
 REDUCTION = 0.90  # §3.6 "reduce the tracking error with more than 90%"
 VAL_PERCENT = 0.02  # §3.4, Table 1 "the errors in both forces are comparable and are below 2%"
 MISFIT = 0.10     # §3.2 "The force misfit is less than about 10% compared to the actual force"
+# ... "somewhat larger than expected beforehand": the paper reports a misfit of about 10 %, not a bound
+# that a perfect model would also meet. The test declared before any run (commit 8d7d0dc and earlier):
+MISFIT_FACTOR = 3.0  # RMS ΔF / RMS F within a factor 3 of 0.10
 LNN_FLAT_FROM, LNN_FLAT_TO = 14_000, 35_000  # §3.3 "hardly changes when using 14,000 or 35,000 samples"
 
 CLAIMS = (
@@ -28,11 +31,11 @@ CLAIMS = (
         f"At most 12 of the white box's 17 parameters (13 physical, 2×2 offsets) are identifiable: with more "
         f"than r* combinations the residual stays within {RESIDUAL_TOL:.0%} of the full fit's (§3.2)",
         paper_value=12, op="<=", threshold=12),
-    claims_engine.Every(
+    claims_engine.Band(
         "wb_misfit_10pct",
-        "The white box's force misfit is less than about 10 % of the force, on each actuator force "
-        "(§3.2, Fig. 3: peak |ΔF| over peak |F|)",
-        paper_value=MISFIT, op="<", threshold=MISFIT),
+        "The white box's force misfit is about 10 % of the force, larger than expected (§3.2, Fig. 3): "
+        f"RMS ΔF / RMS F within a factor {MISFIT_FACTOR:g} of 0.10",
+        paper_value=MISFIT, lo=MISFIT / MISFIT_FACTOR, hi=MISFIT * MISFIT_FACTOR),
     claims_engine.Choice(
         "lnn_tanh_preferred",
         "Of softplus, sigmoid, ReLU and tanh on a 6 × 32 LNN, tanh is the one to prefer (§3.3): its seeds "
@@ -132,10 +135,10 @@ def claims(wbm: dict, lnn: dict, fnn: dict, t1: dict, test: dict, cl: dict, ex: 
         f"{min(wbm['singular_values']):.2g}; residual RMS at r*: {wbm['residual_rms'][r - 1]:.3g} N, with all 17: "
         f"{wbm['residual_rms'][-1]:.3g} N.")))
     peak = wbm["misfit_peak_ratio_xy"]
-    out.append(_C["wb_misfit_10pct"].evaluate({"F_x": peak[0], "F_y": peak[1]}, note=(
-        f"RMS ΔF / RMS F = {wbm['misfit_ratio']:.3g}. The paper calls its misfit somewhat larger than it "
-        "expected; the claim is the bound it states, and how far below it ours lies says how much smaller our "
-        "plant's unmodelled effects are than the real set-up's.")))
+    out.append(_C["wb_misfit_10pct"].evaluate(float(wbm["misfit_ratio"]), note=(
+        f"Peak |ΔF| / peak |F| per force: F_x {peak[0]:.3g}, F_y {peak[1]:.3g}. The paper's words are \"less than "
+        "about 10 %\" and \"somewhat larger than expected\": a misfit near 10 %, which a near-perfect model does "
+        "not reproduce; below the band, our plant's unmodelled effects are smaller than the real set-up's.")))
     # -- LNN side studies (per seed, same data and seeds within a grid: paired)
     act = lnn["activation"]
     out.append(_C["lnn_tanh_preferred"].evaluate({a: v["mae_seeds"] for a, v in act.items()},
