@@ -59,7 +59,7 @@ def main() -> None:
     for label, plant in (("run, full plant (pivot shift, cables, cogging)", full), ("run, rigid plant", rigid)):
         best = 0.0
         for _ in range(args.repeats):
-            plant.run(q_ref, progress=False)
+            plant.dataset(q_ref, progress=False)
             best = max(best, plant.last_run["steps_per_s"])
         rows.append((label, best))
     bare = io = 0.0

@@ -58,7 +58,7 @@ def test_ik_fk_round_trip_and_home(plant):
 def test_encoders_round_trip_and_quantised_record(rigid):
     q = np.array([[0.1, -0.2], [0.0, 0.05]])
     np.testing.assert_allclose(rigid.q_from_encoders(rigid.encoders(q)), q)
-    ds = rigid.run(rigid.reference(_path(2000, 0.5, 2)), progress=False)
+    ds = rigid.dataset(rigid.reference(_path(2000, 0.5, 2)), progress=False)
     Y = rigid.encoders(ds.q) / rigid.params.encoder_resolution
     np.testing.assert_allclose(Y, np.round(Y), atol=1e-6)  # whole encoder counts
     assert np.abs(ds.q - ds.extras["q_true"]).max() <= 0.5 * rigid.params.encoder_resolution / rigid.params.lever + 1e-12
@@ -107,7 +107,7 @@ def test_regressor_spring_columns_are_the_potential_gradient(plant):
 def test_regressor_reproduces_rigid_simulation(rigid):
     """Unmodelled effects and offsets off: Φ(q, q̇, q̈)·θ_nominal equals the commanded forces
     with the true q̇, q̈ of the simulation (measured: 3e-5 N of ~2 N)."""
-    ds = rigid.run(rigid.reference(_path(8000, 0.5, 5)), progress=False)
+    ds = rigid.dataset(rigid.reference(_path(8000, 0.5, 5)), progress=False)
     F_model = rigid.inverse_dynamics(ds.extras["q_true"], ds.qd, ds.qdd)
     scale = np.abs(ds.tau).max()
     assert scale > 0.5
@@ -157,7 +157,7 @@ def test_energy_conserved_with_springs_only():
     pl = FlexurePlant(P)
     n = 20000
     q_ref = np.zeros((n, 2))
-    ds = pl.run(q_ref, kp=0.0, kd=0.0, q0=pl.ik(np.array([0.02, -0.015])), progress=False)
+    ds = pl.dataset(q_ref, kp=0.0, kd=0.0, q0=pl.ik(np.array([0.02, -0.015])), progress=False)
     assert np.abs(ds.tau).max() == 0.0
     q, qd = ds.extras["q_true"], ds.qd
     E = pl.kinetic(q, qd) + pl.potential(q)
@@ -168,7 +168,7 @@ def test_energy_conserved_with_springs_only():
 def test_damping_dissipates():
     pl = FlexurePlant(FlexureParams().rigid())
     q_ref = np.zeros((15000, 2))
-    ds = pl.run(q_ref, kp=0.0, kd=0.0, q0=pl.ik(np.array([0.02, -0.015])), progress=False)
+    ds = pl.dataset(q_ref, kp=0.0, kd=0.0, q0=pl.ik(np.array([0.02, -0.015])), progress=False)
     q, qd = ds.extras["q_true"], ds.qd
     E = pl.kinetic(q, qd) + pl.potential(q)
     assert E[-1] < 0.9 * E[0] and np.all(np.diff(E) < 1e-12)
@@ -181,20 +181,20 @@ def test_offsets_are_the_constant_term_of_the_forces():
     pl = FlexurePlant(P)
     q_ref = pl.reference(_path(5000, 0.5, 10))
     for g, expected in ((0, (0.06, -0.04)), (1, (0.10, -0.01))):
-        ds = pl.run(q_ref, offset_group=g, progress=False)
+        ds = pl.dataset(q_ref, offset_group=g, progress=False)
         resid = ds.tau - pl.inverse_dynamics(ds.extras["q_true"], ds.qd, ds.qdd)
         np.testing.assert_allclose(resid, np.broadcast_to(expected, resid.shape), atol=1e-3)
-    held = pl.run(np.zeros((10000, 2)), offset_group=0, progress=False).tau[-2000:].mean(axis=0)
+    held = pl.dataset(np.zeros((10000, 2)), offset_group=0, progress=False).tau[-2000:].mean(axis=0)
     assert np.all(np.abs(held - (0.06, -0.04)) < 0.01)  # the flexures take a small share
     with pytest.raises(ValueError, match="offset_group"):
-        pl.run(q_ref, offset_group=2, progress=False)
+        pl.dataset(q_ref, offset_group=2, progress=False)
 
 
 def test_unmodelled_effects_are_a_few_percent(plant):
     """The full plant departs from the rigid white-box model (θ_nominal, no offsets) by a few
     percent of the force: present, but not dominant (measured 5-8 % RMS before any fit)."""
     q_ref = plant.reference(_path(10000, 0.5, 7))
-    ds = plant.run(q_ref, progress=False)
+    ds = plant.dataset(q_ref, progress=False)
     F_model = plant.inverse_dynamics(ds.extras["q_true"], ds.qd, ds.qdd)
     off = np.asarray(plant.params.force_offsets[0])
     rel = np.sqrt(np.mean((ds.tau - off - F_model) ** 2)) / np.sqrt(np.mean(ds.tau ** 2))
@@ -207,8 +207,8 @@ def test_exact_feedforward_cuts_tracking_error(rigid):
     q_ref = rigid.reference(_path(10000, 1.0, 8))
     qd = np.gradient(q_ref, DT, axis=0, edge_order=2)
     ff = rigid.inverse_dynamics(q_ref, qd, np.gradient(qd, DT, axis=0, edge_order=2))
-    pd = rigid.run(q_ref, progress=False)
-    with_ff = rigid.run(q_ref, feedforward=ff, progress=False)
+    pd = rigid.dataset(q_ref, progress=False)
+    with_ff = rigid.dataset(q_ref, feedforward=ff, progress=False)
     sl = slice(2000, None)
     e_pd = np.sqrt(np.mean((pd.extras["q_true"] - q_ref)[sl] ** 2))
     e_ff = np.sqrt(np.mean((with_ff.extras["q_true"] - q_ref)[sl] ** 2))
@@ -218,7 +218,7 @@ def test_exact_feedforward_cuts_tracking_error(rigid):
 
 def test_run_records_and_rejects(rigid):
     q_ref = rigid.reference(_path(1000, 0.5, 9))
-    ds = rigid.run(q_ref, progress=False)
+    ds = rigid.dataset(q_ref, progress=False)
     assert len(ds) == 1000 and ds.q.shape == (1000, 2) and ds.tau.shape == (1000, 2)
     for key in ("q_true", "q_ref", "F_ff", "F_fb", "xy"):
         assert ds.extras[key].shape == (1000, 2)
@@ -226,9 +226,9 @@ def test_run_records_and_rejects(rigid):
     np.testing.assert_allclose(ds.extras["xy"], rigid.fk(ds.extras["q_true"]), atol=1e-6)  # loop closed
     assert np.abs(ds.q[0] - q_ref[0]).max() < 1e-5  # starts on the reference
     with pytest.raises(ValueError, match="feedforward"):
-        rigid.run(q_ref, feedforward=np.zeros((10, 2)), progress=False)
+        rigid.dataset(q_ref, feedforward=np.zeros((10, 2)), progress=False)
     with pytest.raises(ValueError, match="q_ref"):
-        rigid.run(np.zeros((10, 3)), progress=False)
+        rigid.dataset(np.zeros((10, 3)), progress=False)
 
 
 def test_stage_position_includes_the_pivot_shift(plant):
@@ -236,7 +236,7 @@ def test_stage_position_includes_the_pivot_shift(plant):
     (c·L_f·Σφ² ~ 0.01-0.5 mm over the workspace): within a factor 2 of the lumped shift d (the
     loop turns B's shortening into a stage displacement of about the same size)."""
     q_ref = plant.reference(_path(3000, 0.5, 11))
-    ds = plant.run(q_ref, progress=False)
+    ds = plant.dataset(q_ref, progress=False)
     gap = np.linalg.norm(ds.extras["xy"] - plant.fk(ds.extras["q_true"]), axis=1)
     tree = plant.tree_positions(ds.extras["q_true"])
     d = plant._shift_law()(*tree.T)

@@ -304,7 +304,7 @@ class _FakePlant:
         p = self.params
         return (np.asarray(p.m) * qdd + np.asarray(p.k) * q + np.asarray(p.k3) * q ** 3 + np.asarray(p.b) * qd)
 
-    def run(self, q_ref, feedforward=None, offset_group=0, progress=False):
+    def dataset(self, q_ref, feedforward=None, offset_group=0, progress=False):
         dt = self.params.dt
         d = lambda x: np.gradient(x, dt, axis=0, edge_order=2)  # noqa: E731
         q_ref = np.asarray(q_ref, dtype=float)

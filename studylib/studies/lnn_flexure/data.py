@@ -8,7 +8,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ... import parallel, signals, trajectories
+from ... import signals, trajectories
 from ...cache import Cache
 from ...dataset import Dataset
 from ...params import StudyParams
@@ -123,7 +123,7 @@ def _simulate_task(item) -> Dataset:
     dt = plant.params.dt
     t, xy = end_effector_path(spec, P.amplitude, dt)
     q_ref = plant.reference(xy)
-    raw = plant.run(q_ref, offset_group=spec.group, progress=False)
+    raw = plant.dataset(q_ref, offset_group=spec.group, progress=False)
     ds = process(raw, dt, P.cutoff_hz, spec.trim, P.store_every)
     ds.extras["group"] = np.full(len(ds), spec.group, dtype=int)
     ds.extras["set"] = np.full(len(ds), spec.index, dtype=int)
@@ -131,27 +131,14 @@ def _simulate_task(item) -> Dataset:
     return ds
 
 
-def _cached_task(item) -> Dataset:
-    spec, P = item
-    plant = _plant()
-    return Cache(P.data_dir or None).dataset(f"{NAME}/{spec.kind}", _data_key(spec, P, plant),
-                                             lambda: _simulate_task(item), code=_plant_code())
-
-
 def simulate(specs: list[Spec], P: StudyParams) -> list[Dataset]:
     """The processed runs of ``specs``: read from the cache (under ``data/``), the missing ones
-    simulated in parallel (``parallel.map``, each task storing its run in the cache)."""
+    simulated on the executor and each stored as it finishes (the shared :meth:`Cache.map`)."""
     plant = _plant()
-    cache = Cache(P.data_dir or None)
-    out = [cache.load(f"{NAME}/{s.kind}", _data_key(s, P, plant), _plant_code()) for s in specs]
-    out = [None if a is None else Dataset.from_arrays(a) for a in out]
-    missing = [i for i, d in enumerate(out) if d is None]
-    if missing:
-        made = parallel.map(_cached_task, [(specs[i], P) for i in missing], jobs=None if len(missing) > 1 else 1,
-                            desc=f"simulating {len(missing)} runs" if P.progress else None)
-        for i, d in zip(missing, made):
-            out[i] = d
-    return out
+    return Cache(P.data_dir or None).map(
+        [f"{NAME}/{s.kind}" for s in specs], [_data_key(s, P, plant) for s in specs], _simulate_task,
+        [(s, P) for s in specs], code=_plant_code(), desc="simulating runs" if P.progress else None,
+        encode=Dataset.to_arrays, decode=Dataset.from_arrays)
 
 
 def concat(sets: list[Dataset]) -> Dataset:

@@ -95,7 +95,7 @@ CONTROLLERS = {"pd": "PD alone", "pd_wb": "PD + white-box FF", "pd_nn": "PD + LN
 def _track_task(item) -> dict:
     q_ref, ff, group, trim, dt = item
     plant = _data._plant()
-    raw = plant.run(q_ref, feedforward=ff, offset_group=group, progress=False)
+    raw = plant.dataset(q_ref, feedforward=ff, offset_group=group, progress=False)
     k = int(round(trim / dt))
     sl = slice(k, len(raw) - k)
     e = raw.q[sl] - q_ref[sl]

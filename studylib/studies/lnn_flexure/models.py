@@ -11,6 +11,7 @@ from dataclasses import dataclass, field, fields, replace
 import numpy as np
 
 from ... import parallel
+from ...cache import array_digest
 from ...dataset import Dataset
 from ...identification import svd_identify
 from ...learners import MLPRegressor
@@ -248,7 +249,7 @@ def _run_job(job):
 
 def job_key(job) -> str:
     """What makes two jobs the same training: the kind, every setting but the label and the
-    bookkeeping flags, and the bytes of every array (SHA-256)."""
+    bookkeeping flags, and every array's content (:func:`studylib.cache.array_digest`)."""
 
     h = hashlib.sha256(type(job).__name__.encode())
     for f in fields(job):
@@ -257,8 +258,7 @@ def job_key(job) -> str:
         v = getattr(job, f.name)
         h.update(f.name.encode())
         if isinstance(v, np.ndarray):
-            a = np.ascontiguousarray(v)
-            h.update(repr((a.dtype.str, a.shape)).encode() + a.tobytes())
+            h.update(array_digest(v).encode())
         else:
             h.update(repr(v).encode())
     return h.hexdigest()
