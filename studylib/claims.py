@@ -238,7 +238,7 @@ def _level_of_bound(q: Quantity, op: str, bound: float, direction: float | None)
         return "partial", f"Partial: the point estimate passes {op} {_fmt(bound)} but not the interval ({ivl})."
     if direction is not None:
         dpoint, dwhole = _compare(q, op, direction)
-        if dwhole or (dpoint and not q.seeded):
+        if dwhole or (dpoint and not q.has_interval):  # one seed: the point estimate is all there is
             return "partial", (f"Partial: the direction holds ({op} {_fmt(direction)}) but not the paper's size "
                                f"({op} {_fmt(bound)}).")
     return "fails", ""

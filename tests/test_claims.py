@@ -47,6 +47,7 @@ T = C.Threshold("t", "error below 0.1", paper_value=0.05, op="<", threshold=0.1,
     ([0.05, 0.06, 0.055], "holds"),      # interval below 0.1
     ([0.02, 0.15, 0.05], "partial"),     # mean 0.073 below, interval crosses 0.1
     ([0.05], "partial"),                 # one seed: no interval to check
+    ([0.15], "partial"),                 # one seed, only the direction passes
     (0.15, "partial"),                   # direction (< 0.2) holds, not the size (< 0.1)
     (0.3, "fails"),
     (float("nan"), "untestable"),
