@@ -504,7 +504,7 @@ def test_sweep_killed_with_sigkill_resumes_where_it_stopped(tmp_path):
         time.sleep(0.05)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
-    stored = len(list(cells_dir.glob("*.npz")))
+    stored = len(list(cells_dir.glob("*.json")))  # a cell is stored once its manifest follows its npz
     first = (tmp_path / "first.log").read_text().splitlines()
     assert 3 <= stored < 6 and len(first) in (stored, stored + 1)  # at most the running cell is lost
     env.update(SWEEP_LOG=str(tmp_path / "second.log"), SWEEP_SLEEP="0")

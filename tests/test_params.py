@@ -76,11 +76,13 @@ def test_non_finite_floats_rejected_for_every_float_field(study):
 
 @pytest.mark.parametrize("seed, ok", [(0, True), (2**32 - 1, True), (-1, False), (2**32, False)])
 def test_seed_range(study, seed, ok):
+    # a study that trains seeds seed .. seed + seeds - 1 (05) needs them all in range: one seed here
+    over = {"seed": seed, **({"seeds": 1} if "seeds" in study.params.names() else {})}
     if ok:
-        assert studies.resolve(study, "ci", {"seed": seed}).seed == seed
+        assert studies.resolve(study, "ci", over).seed == seed
     else:
         with pytest.raises(ParameterError, match=r"'seed' must be in \[0, 4294967295\]"):
-            studies.resolve(study, "ci", {"seed": seed})
+            studies.resolve(study, "ci", over)
 
 
 def test_int_beyond_its_bound_names_parameter_and_bound():
