@@ -315,8 +315,10 @@ def test_claims_on_a_training_stopped_by_its_epoch_cap_are_untestable():
         assert got[cid] == "untestable", cid
     assert got["lstm_accuracy"] == "holds" and got["vg1_above_vg2"] == "holds"  # Group 1 replays the first seed
     res = _res()
-    res["lstm"]["stopped_early"] = [0, 0, 0]  # a capped LSTM: its epoch count is a lower bound, speed still decided
-    got = _verdicts(res)
+    res["lstm"]["stopped_early"] = [1, 0, 0]  # a capped LSTM: its epoch count is a lower bound, speed still decided
+    vs = {v.id: v for v in bf.claims(res)}
+    assert "the LSTM's trainings (seeds 1, 2) ran into their cap of 300 epochs" in vs["lstm_accuracy"].reason
+    got = {k: v.verdict for k, v in vs.items()}
     assert got["lstm_accuracy"] == got["mlp_ahead_of_lstm"] == "untestable"
     assert got["mlp_converges_faster"] == got["mlp_trains_faster"] == "holds"
     res = _res()

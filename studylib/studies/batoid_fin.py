@@ -586,22 +586,30 @@ def _undecidable(claim, why: str, ours=None, note: str = ""):
     return claim._untestable(why, ours, note)
 
 
-def _unless_capped(verdict, capped: list, cap: int, what: str = "training"):
+def _unless_capped(verdict, capped: list, cap: int):
     """``verdict``, or untestable (keeping its numbers) when a training it rests on ran into its
     epoch cap: the paper's networks are trained until early stopping ends them (§V.B), and one
-    stopped by the cap may still be improving."""
+    stopped by the cap may still be improving. ``capped``: (what, how many trainings) pairs."""
     if not capped:
         return verdict
-    one = len(capped) == 1
-    trained = "it is not a trained network" if one else "they are not trained networks"
-    why = (f"the {what} of {', '.join(capped)} ran into {'its' if one else 'their'} cap of {cap} epochs before "
-           f"early stopping ended {'it' if one else 'them'}, so {trained} in the paper's sense")
+    many = sum(k for _, k in capped) > 1
+    names = [w for w, _ in capped]
+    names = names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+    trained = "they are not trained networks" if many else "it is not a trained network"
+    why = (f"{names} ran into {'their' if many else 'its'} cap of {cap} epochs before early stopping ended "
+           f"{'them' if many else 'it'}, so {trained} in the paper's sense")
     return _undecidable(verdict.claim, why, verdict.ours, verdict.note)
 
 
 def _capped(**models) -> list:
-    """The names of the models (fit summaries) of which some seed's training hit the epoch cap."""
-    return [name for name, m in models.items() if not all(m["stopped_early"])]
+    """(what, how many) for each model (fit summary) of which some seed's training hit the epoch cap."""
+    out = []
+    for name, m in models.items():
+        seeds = [s for s, early in zip(m["seeds"], m["stopped_early"]) if not early]
+        if seeds:
+            out.append((f"the {name}'s training{'s' if len(seeds) > 1 else ''} (seed{'s' if len(seeds) > 1 else ''} "
+                        f"{', '.join(map(str, seeds))})", len(seeds)))
+    return out
 
 
 def _pct(xs) -> str:
@@ -612,8 +620,13 @@ def _sweep_claims(res: dict) -> list:
     """Fig. 4's three claims on the layer sweep (validation accuracy, per seed)."""
     cap = res["sweep_epochs"]
     sw = {kind: {r["layers"]: r["val_acc"] for r in res["sweep"] if r["kind"] == kind} for kind in ("MLP", "LSTM")}
-    capped = {kind: [f"{r['layers']} layers" for r in res["sweep"]
-                     if r["kind"] == kind and not all(r["stopped_early"])] for kind in ("MLP", "LSTM")}
+    capped = {}
+    for kind in ("MLP", "LSTM"):
+        layers = [r["layers"] for r in res["sweep"] if r["kind"] == kind and not all(r["stopped_early"])]
+        n = sum(1 for r in res["sweep"] if r["kind"] == kind and r["layers"] in layers for e in r["stopped_early"]
+                if not e)
+        capped[kind] = [(f"the {kind} sweep training{'s' if n > 1 else ''} of {', '.join(map(str, layers))} hidden "
+                         f"layer{'s' if layers[-1] > 1 or len(layers) > 1 else ''}", n)] if layers else []
     notes = {kind: f"{kind} validation accuracy by hidden layers (per seed): "
                    + "; ".join(f"{k}: {_pct(v)} %" for k, v in sw[kind].items()) + "." for kind in sw}
     m_sw, l_sw = sw["MLP"], sw["LSTM"]
@@ -630,7 +643,7 @@ def _sweep_claims(res: dict) -> list:
                                                 f"shallow one's, paired by seed. {notes['MLP']}"))
     out.append(_C["lstm_declines_with_depth"].evaluate(l_sw, note=notes["LSTM"]))
     kinds = ("MLP", "MLP", "LSTM")
-    return [_unless_capped(v, capped[k], cap, f"{k} sweep training") for v, k in zip(out, kinds)]
+    return [_unless_capped(v, capped[k], cap) for v, k in zip(out, kinds)]
 
 
 def claims(res: dict) -> list:
@@ -701,7 +714,7 @@ def claims(res: dict) -> list:
 
     # Group 1 replays the first MLP seed's commands: its claims rest on that training
     first_mlp = {k: (v[:1] if isinstance(v, list) else v) for k, v in mlp.items()}
-    capped_vg = _capped(**{"first MLP seed": first_mlp})
+    capped_vg = _capped(MLP=first_mlp)  # the replayed seed
     v = res["validation"]
     q = {g: claims_engine.quantity(v[g]["overall"]) for g in GROUPS}  # groups unpaired: their own tests
     tests = (f"Intervals over the {len(v['vg1']['overall'])} tests of each group (each in a new tank state; "
