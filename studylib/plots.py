@@ -26,6 +26,15 @@ def style():
     return mpl.rc_context(STYLE)
 
 
+def plant_figure(plant, title: str, figsize=(4.5, 3.4), **view):
+    """The plant's picture (``plant.snapshot(**view)``, the plants' one protocol) under ``title``."""
+    fig, ax = plt.subplots(figsize=figsize)
+    ax.imshow(plant.snapshot(**view))
+    ax.axis("off")
+    ax.set_title(title)
+    return fig
+
+
 def grouped_bars(groups, series: dict[str, list[float]], ylabel: str, title: str = "",
                  errors: dict[str, list[float]] | None = None, ax=None):
     """Bars for each group (x) and series (colour), with optional error bars and value labels."""

@@ -7,9 +7,11 @@ A notebook opens a :class:`Run` after its parameters cell and saves everything t
     run.table("table1", header, rows)          # table1.csv + table1.md
     run.metrics["test_rmse"] = 0.12            # numbers a rerun reproduces
     run.timings["train_s"] = 31.0              # wall-clock numbers
-    for verdict in study.claims(...):          # studylib.claims.Verdict, from declared claims
-        run.claim(verdict)
-    run.save()                                 # results.json
+    with run.timed("table1_s"):                # the same, timed around a block
+        ...
+    run.show(fig, "fig3")                      # save, then show it in the notebook
+    run.finish(study.claims(...), STUDY.claims)  # record the declared verdicts, write results.json,
+                                               # return the scorecard (the notebook's last cell)
 
 ``results.json`` = {study, profile, params, commit, started, wall_s, figures, tables, metrics,
 timings, claims: [{id, claim, paper_value, ours, test, verdict, holds, beyond, interval, note}]};
@@ -27,7 +29,10 @@ import math
 import os
 import subprocess
 import time
+from contextlib import contextmanager
 from pathlib import Path
+
+import matplotlib.pyplot as plt
 
 from . import claims as claims_engine
 from .paths import figures_root, repo_root
@@ -180,6 +185,23 @@ class Run:
                 self.figures.append(path.name)
         return paths
 
+    def show(self, fig, name: str, formats=("png", "pdf")) -> list[Path]:
+        """:meth:`figure`, then show ``fig`` (in a notebook: below the cell) and release it."""
+        paths = self.figure(fig, name, formats)
+        plt.show()
+        plt.close(fig)
+        return paths
+
+    @contextmanager
+    def timed(self, name: str):
+        """Time the ``with`` block into ``timings[name]`` (seconds of wall clock; kept even when the
+        block raises, so an interrupted run still says how long it got)."""
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.timings[name] = time.perf_counter() - t0
+
     def table(self, name: str, header, rows, caption: str = ""):
         """Write ``name.csv`` and ``name.md``; return the Markdown (display it in the notebook)."""
         buf = io.StringIO()
@@ -218,8 +240,8 @@ class Run:
                              "evaluated as untestable, never dropped)")
         for v in verdicts:
             self.claim(v)
-        self.save()
-        return self.scorecard()
+        path = self.save()
+        return _Markdown(f"{self.scorecard()}\n\nResults: `{_portable(str(path))}`\n")
 
     def summary(self) -> str:
         """One line: how many of the paper's claims hold, and the beyond-paper rows apart."""

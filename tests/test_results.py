@@ -147,3 +147,29 @@ def test_finish_scores_every_declared_claim_once(tmp_path):
         run.finish([C1.evaluate(0.1)], declared=(C1, C2))
     md = run.finish([C1.evaluate(0.1), C2.evaluate({"b": 1.0, "c": 2.0})], declared=(C1, C2))
     assert md.startswith("**2 of 2 of the paper's claims reproduced") and (tmp_path / "results.json").exists()
+
+
+def test_timed_keeps_the_time_of_a_block_that_raised(tmp_path):
+    run = results.Run("demo_study", {"profile": "ci"}, tmp_path)
+    with run.timed("ok_s"):
+        sum(range(1000))
+    with pytest.raises(RuntimeError):
+        with run.timed("broken_s"):
+            raise RuntimeError("interrupted")
+    assert set(run.timings) == {"ok_s", "broken_s"} and all(v >= 0 for v in run.timings.values())
+
+
+def test_show_saves_and_releases_the_figure(tmp_path):
+    run = results.Run("demo_study", {"profile": "ci"}, tmp_path)
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1])
+    paths = run.show(fig, "fig8")
+    assert [p.name for p in paths] == ["fig8.png", "fig8.pdf"] and all(p.stat().st_size > 0 for p in paths)
+    assert run.figures == ["fig8.png", "fig8.pdf"] and not plt.fignum_exists(fig.number)
+
+
+def test_finish_names_the_results_file(tmp_path):
+    run = results.Run("demo_study", {"profile": "ci"}, tmp_path)
+    md = run.finish([C1.evaluate(0.1), C2.evaluate({"b": 1.0, "c": 2.0})], declared=(C1, C2))
+    assert md.rstrip().endswith("results.json`")
+    assert (tmp_path / "results.json").exists() and md.count("\n|") >= 3  # header, rule, rows
