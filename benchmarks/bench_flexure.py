@@ -2,7 +2,7 @@
 
     .venv/bin/python benchmarks/bench_flexure.py [--seconds 10] [--repeats 3] [--out benchmarks/results/flexure.md]
 
-Measures, at the plant's step (1e-4 s), steps per wall second of ``FlexurePlant.run`` (PD
+Measures, at the plant's step (1e-4 s), steps per wall second of ``FlexurePlant.dataset`` (PD
 tracking of a λ = 0.5 s, ±30 mm eq. 5 path, recording every step) for the full plant (all
 unmodelled effects: the pivot shift moves the loop's closure point every step) and for the rigid
 plant; beside them, PyBullet's own floor: ``stepSimulation`` alone on the closed mechanism, and
@@ -56,7 +56,7 @@ def main() -> None:
     xy = scale_to(smooth_random_nonperiodic(t, 0.5, length=args.seconds, n_channels=2, rng=0), 0.03)
     q_ref = full.reference(xy)
     rows = []
-    for label, plant in (("run, full plant (pivot shift, cables, cogging)", full), ("run, rigid plant", rigid)):
+    for label, plant in (("dataset, full plant (pivot shift, cables, cogging)", full), ("dataset, rigid plant", rigid)):
         best = 0.0
         for _ in range(args.repeats):
             plant.dataset(q_ref, progress=False)

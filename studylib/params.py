@@ -50,7 +50,8 @@ class Bounds:
     """Accepted range of a numeric field (of each element, for a tuple), and a tuple's length.
 
     ``lo``/``hi``: None = unbounded on that side; ``lo_open``/``hi_open``: the bound itself is
-    excluded. ``length``: the exact number of elements of a tuple field.
+    excluded. ``length``: the exact number of elements of a tuple field; ``min_length``: the
+    least (1 for a grid or a list of sizes that must hold something).
     """
 
     lo: float | None = None
@@ -58,6 +59,7 @@ class Bounds:
     lo_open: bool = False
     hi_open: bool = False
     length: int | None = None
+    min_length: int | None = None
 
     def describe(self) -> str:
         if self.lo is not None and self.hi is not None:
@@ -82,6 +84,9 @@ class Bounds:
             if self.length is not None and len(value) != self.length:
                 raise ParameterError(f"parameter {name!r} must have {self.length} values, got {len(value)}: "
                                      f"{value!r}")
+            if self.min_length is not None and len(value) < self.min_length:
+                raise ParameterError(f"parameter {name!r} must have at least {self.min_length} "
+                                     f"value{'s' if self.min_length > 1 else ''}, got {value!r}")
             for i, v in enumerate(value):
                 self.check(f"{name}[{i}]", v)
         elif not self.contains(value):
@@ -89,9 +94,10 @@ class Bounds:
 
 
 def bounded(lo: float | None = None, hi: float | None = None, *, lo_open: bool = False,
-            hi_open: bool = False, length: int | None = None):
-    """A study parameter field with declared bounds: ``hidden: int = bounded(1, 100_000)``."""
-    return dataclasses.field(metadata={"bounds": Bounds(lo, hi, lo_open, hi_open, length)})
+            hi_open: bool = False, length: int | None = None, min_length: int | None = None):
+    """A study parameter field with declared bounds: ``hidden: int = bounded(1, 100_000)``;
+    ``sizes: tuple[int, ...] = bounded(1, 4096, min_length=1)`` for a list that may not be empty."""
+    return dataclasses.field(metadata={"bounds": Bounds(lo, hi, lo_open, hi_open, length, min_length)})
 
 
 def one_of(*choices: str):

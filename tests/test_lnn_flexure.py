@@ -32,6 +32,20 @@ def test_profiles_resolve_and_bad_values_are_refused(P):
         P.replace(train_trim=1.4)
     with pytest.raises(ParameterError, match="lnn_activation"):
         P.replace(lnn_activation="elu")
+    for name in ("size_layers", "size_neurons", "sample_counts", "fnn_size_layers", "fnn_size_neurons",
+                 "fnn_sample_counts", "lnn_lrs"):
+        with pytest.raises(ParameterError, match=f"'{name}' must have at least 1 value"):
+            P.replace(**{name: ()})
+    # a count the stored paths cannot give is refused before any compute, not silently capped
+    stored = lf.stored_samples(default)
+    assert stored == 9 * 16_000  # (24 - 2 * 4) s at 1e-4 s, every 10th
+    for name in ("wb_samples", "lnn_samples", "fnn_samples", "fnn_study_samples"):
+        assert default.replace(**{name: stored}).lnn_layers == 8
+        with pytest.raises(ParameterError, match=f"'{name}' asks for {stored + 1:,} samples"):
+            default.replace(**{name: stored + 1})
+    for name in ("sample_counts", "fnn_sample_counts"):
+        with pytest.raises(ParameterError, match=f"'{name}' asks for"):
+            default.replace(**{name: (1000, stored + 1)})
 
 
 def test_process_differentiates_trims_and_subsamples():
@@ -347,7 +361,7 @@ def test_pipeline_on_a_stand_in_plant(fake, P):
     data = lf.load_data(P)
     assert len(data.train) == 9 and len(data.test) == 10
     n_set = len(range(int(P.train_trim / 1e-3), int((P.train_duration - P.train_trim) / 1e-3), P.store_every))
-    assert len(data.all) == 9 * n_set
+    assert len(data.all) == 9 * n_set == lf.stored_samples(P, dt=1e-3)  # the validation's count is the data's
     np.testing.assert_array_equal(np.unique(data.all.extras["group"][-n_set:]), [1])
     assert list(Cache(P.data_dir).root.glob(f"{lf.NAME}/train/*.npz")), "cached"
     plant = _FakePlant()
@@ -535,5 +549,5 @@ def test_plot_functions_are_named_after_the_files_the_notebook_saves():
 
     nb = json.loads(lf.STUDY.notebook.read_text())
     code = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code")
-    pairs = re.findall(r"fig = lf\.plot_(\w+)\(.*\)\nrun\.figure\(fig, \"(\w+)\"\)", code)
+    pairs = re.findall(r"run\.show\(lf\.plot_(\w+)\(.*\), \"(\w+)\"\)", code)
     assert len(pairs) == 7 and all(a == b for a, b in pairs), pairs

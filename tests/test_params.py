@@ -104,12 +104,14 @@ def test_bounded_fields():
         n: int = bounded(1, 10)
         x: float = bounded(0, 1, lo_open=True)
         fr: tuple[float, ...] = bounded(0, 1, hi_open=True, length=2)
+        sizes: tuple[int, ...] = bounded(1, 9, min_length=1)
 
-    ok = dict(profile="ci", out_dir="", data_dir="", seed=0, progress=False, n=10, x=1.0, fr=(0.0, 0.5))
+    ok = dict(profile="ci", out_dir="", data_dir="", seed=0, progress=False, n=10, x=1.0, fr=(0.0, 0.5), sizes=(3,))
     assert _P(**ok).n == 10
     for change, msg in [({"n": 0}, r"'n' must be in \[1, 10\], got 0"), ({"n": 11}, "'n' must be in"),
                         ({"x": 0.0}, r"'x' must be in \(0, 1\], got 0"), ({"fr": (0.5, 1.0)}, r"'fr\[1\]' must be in"),
-                        ({"fr": (0.5,)}, "'fr' must have 2 values, got 1")]:
+                        ({"fr": (0.5,)}, "'fr' must have 2 values, got 1"),
+                        ({"sizes": ()}, r"'sizes' must have at least 1 value, got \(\)")]:
         with pytest.raises(ParameterError, match=msg):
             _P(**{**ok, **change})
     assert _P.bounds()["x"] == Bounds(0, 1, lo_open=True) and "profile" not in _P.bounds()

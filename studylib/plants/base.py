@@ -10,9 +10,8 @@ A plant has
   (the fin's ``FinRun`` of force/torque sequences);
 - ``snapshot(...)``: an RGB picture of the plant, an (H, W, 3) uint8 array.
 
-``isinstance(plant, Plant)`` checks that the three are there. The fin and the flexure called
-their data method ``run``; it is now ``dataset``, with ``run`` kept as an alias until the studies
-call ``dataset``. ``Dataset`` is still importable from here (``from studylib.plants.base import
+``isinstance(plant, Plant)`` checks that the three are there. The data method has one name,
+``dataset`` (the fin and the flexure called it ``run`` once). ``Dataset`` is still importable from here (``from studylib.plants.base import
 Dataset``); it lives in :mod:`studylib.dataset`.
 """
 

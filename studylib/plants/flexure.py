@@ -743,8 +743,6 @@ class FlexurePlant:
                                "xy": self._stage_xy(q_true, np.frombuffer(rec["pb"]))},
                        meta=json.loads(json.dumps(meta)))
 
-    run = dataset  # the old name of the one data method (plants.base.Plant), until study 01 calls dataset
-
     def _stage_xy(self, q, phi_b) -> np.ndarray:
         """Stage position (N, 2) m from home: coupler B's closure point, from the arm angle q_x,
         the elbow angle φ_B (N,) and B's length less the pivot shift (rigid: ``fk``)."""

@@ -25,7 +25,7 @@ from .claims import CLAIMS, claims
 from .data import (FIG5_WAVELENGTHS, NAME, PIPELINE, TEST_GROUP, TEST_WAVELENGTHS, TRACK_WAVELENGTH,
                    TRAIN_GROUPS, TRAIN_WAVELENGTHS, Data, Spec, Subset, concat, describe_plant, end_effector_path,
                    features, inner_mask, load_data, mae, make_plant, offset_corrected_mae, process, simulate,
-                   split_subset, subsample, test_specs, track_spec, train_specs, unmodelled_effects,
+                   split_subset, stored_samples, subsample, test_specs, track_spec, train_specs, unmodelled_effects,
                    validation_labels, xy_of)
 from .evaluation import CONTROLLERS, closed_loop, extrapolation, offline_test, reference_track, table1
 from .figures import (closed_loop_rows, plot_extrapolation, plot_fig3, plot_fig5, plot_fig6_fig7, plot_paths,
@@ -55,15 +55,15 @@ class Params(StudyParams):
     lnn_neurons: int = bounded(1, 4096)                       # neurons per layer (paper: 32)
     lnn_activation: str = one_of(*LNN_ACTIVATIONS)            # paper: tanh
     lnn_seeds: int = bounded(1, 100)                          # random initialisations (paper: 10)
-    lnn_epochs: tuple[int, ...] = bounded(0, 100_000)         # epochs at each rate of lnn_lrs (paper: 40, 10, 10)
-    lnn_lrs: tuple[float, ...] = bounded(0, 1, lo_open=True)  # Adam rates (paper: 1e-3, 1e-4, 1e-5)
+    lnn_epochs: tuple[int, ...] = bounded(0, 100_000, min_length=1)         # epochs at each rate of lnn_lrs (paper: 40, 10, 10)
+    lnn_lrs: tuple[float, ...] = bounded(0, 1, lo_open=True, min_length=1)  # Adam rates (paper: 1e-3, 1e-4, 1e-5)
     batch_size: int = bounded(1, 100_000)                     # paper: 32 (LNN and FNN)
     # side studies of section 3.3 (activation, size, samples): their own seeds and epochs
     study_seeds: int = bounded(1, 100)
-    study_epochs: tuple[int, ...] = bounded(0, 100_000)       # one entry per rate of lnn_lrs
-    size_layers: tuple[int, ...] = bounded(1, 64)             # hidden layers of the size grid
-    size_neurons: tuple[int, ...] = bounded(1, 4096)          # neurons per layer of the size grid
-    sample_counts: tuple[int, ...] = bounded(10, 10_000_000)  # samples (before the split) of the sample study
+    study_epochs: tuple[int, ...] = bounded(0, 100_000, min_length=1)       # one entry per rate of lnn_lrs
+    size_layers: tuple[int, ...] = bounded(1, 64, min_length=1)             # hidden layers of the size grid
+    size_neurons: tuple[int, ...] = bounded(1, 4096, min_length=1)          # neurons per layer of the size grid
+    sample_counts: tuple[int, ...] = bounded(10, 10_000_000, min_length=1)  # samples (before the split) of the sample study
     act_layers: int = bounded(1, 64)                          # network of the activation study (paper: 6)
     act_neurons: int = bounded(1, 4096)                       # (paper: 32)
     # -- residual FNN (section 3.4)
@@ -71,16 +71,16 @@ class Params(StudyParams):
     fnn_layers: int = bounded(1, 64)                          # paper: 2
     fnn_neurons: int = bounded(1, 4096)                       # paper: 8
     fnn_seeds: int = bounded(1, 100)                          # paper: 3
-    fnn_epochs: tuple[int, ...] = bounded(0, 100_000)         # epochs at each rate of fnn_lrs (paper: 100, 50)
-    fnn_lrs: tuple[float, ...] = bounded(0, 1, lo_open=True)  # paper: 1e-3, 1e-4
+    fnn_epochs: tuple[int, ...] = bounded(0, 100_000, min_length=1)         # epochs at each rate of fnn_lrs (paper: 100, 50)
+    fnn_lrs: tuple[float, ...] = bounded(0, 1, lo_open=True, min_length=1)  # paper: 1e-3, 1e-4
     fnn_study_samples: int = bounded(10, 10_000_000)          # samples of the activation/size studies (paper: 50,000)
-    fnn_study_epochs: tuple[int, ...] = bounded(0, 100_000)   # one entry per rate of fnn_lrs
+    fnn_study_epochs: tuple[int, ...] = bounded(0, 100_000, min_length=1)   # one entry per rate of fnn_lrs
     fnn_study_seeds: int = bounded(1, 100)
     fnn_act_layers: int = bounded(1, 64)                      # network of the FNN activation study (paper: 3)
     fnn_act_neurons: int = bounded(1, 4096)                   # (paper: 16)
-    fnn_size_layers: tuple[int, ...] = bounded(1, 64)
-    fnn_size_neurons: tuple[int, ...] = bounded(1, 4096)
-    fnn_sample_counts: tuple[int, ...] = bounded(10, 10_000_000)  # Fig. 4 (paper: up to 200,000)
+    fnn_size_layers: tuple[int, ...] = bounded(1, 64, min_length=1)
+    fnn_size_neurons: tuple[int, ...] = bounded(1, 4096, min_length=1)
+    fnn_sample_counts: tuple[int, ...] = bounded(10, 10_000_000, min_length=1)  # Fig. 4 (paper: up to 200,000)
     # -- closed loop (section 3.6) and extrapolation (the paper's motivation, tested here)
     track_duration: float = bounded(0, 10_000, lo_open=True)  # s of the λ = 4.0 reference
     track_trim: float = bounded(0, 5_000)                     # s left out of the error at each end
@@ -104,6 +104,15 @@ class Params(StudyParams):
         if self.track_duration - 2 * self.track_trim < 0.5:
             raise ParameterError(f"parameter 'track_trim' = {self.track_trim:g} s leaves less than 0.5 s of "
                                  f"'track_duration' = {self.track_duration:g} s")
+        stored = stored_samples(self)
+        counts = {"wb_samples": (self.wb_samples,), "lnn_samples": (self.lnn_samples,),
+                  "sample_counts": self.sample_counts, "fnn_samples": (self.fnn_samples,),
+                  "fnn_study_samples": (self.fnn_study_samples,), "fnn_sample_counts": self.fnn_sample_counts}
+        for name, values in counts.items():
+            if max(values) > stored:
+                raise ParameterError(f"parameter {name!r} asks for {max(values):,} samples; the nine training "
+                                     f"paths store {stored:,} ('train_duration' less twice 'train_trim', every "
+                                     f"'store_every'-th sample): lengthen the paths or ask for fewer")
         if self.store_every * 2 * self.cutoff_hz * 1e-4 > 1:
             raise ParameterError(f"parameter 'store_every' = {self.store_every} samples at 1e-4 s is slower "
                                  f"than twice 'cutoff_hz' = {self.cutoff_hz:g} Hz (the derivatives would alias)")
@@ -147,7 +156,7 @@ __all__ = [  # what the notebook and the tests use
     "LNN_ACTIVATIONS", "FNN_ACTIVATIONS", "N_WHITE_BOX", "N_OFFSET", "PIPELINE", "RESIDUAL_TOL", "CONTROLLERS",
     "Spec", "Data", "Subset", "WhiteBox", "LNNJob", "FNNJob", "Combined",
     "train_specs", "test_specs", "track_spec", "end_effector_path", "process", "simulate", "concat", "subsample",
-    "validation_labels", "split_subset", "features", "mae", "offset_corrected_mae", "load_data", "xy_of",
+    "validation_labels", "stored_samples", "split_subset", "features", "mae", "offset_corrected_mae", "load_data", "xy_of",
     "inner_mask", "make_plant", "unmodelled_effects", "describe_plant",
     "offset_columns", "white_box_regressor", "stack", "identify", "white_box", "wb_force", "lr_schedule",
     "make_lnn", "make_fnn", "seed_summary", "run_lnn_job", "run_fnn_job", "job_key", "run_jobs", "lnn_stage",

@@ -158,6 +158,15 @@ def subsample(n_total: int, n: int) -> np.ndarray:
     return np.unique(np.floor(np.arange(n) * (n_total / n)).astype(int))
 
 
+def stored_samples(P: StudyParams, dt: float | None = None) -> int:
+    """How many processed training samples :func:`load_data` stores: per path, the samples of
+    ``train_duration`` at the plant's ``dt`` less ``train_trim`` at each end, every ``store_every``-th
+    (:func:`process`'s slice), times the nine paths. Every sample count must fit in it."""
+    dt = flexure.FlexureParams().dt if dt is None else dt
+    n, k = int(round(P.train_duration / dt)), int(round(P.train_trim / dt))
+    return len(TRAIN_WAVELENGTHS) * len(range(k, n - k, P.store_every))
+
+
 def validation_labels(n_total: int, P: StudyParams) -> np.ndarray:
     """One shuffled train/validation label per stored sample (True: validation), drawn once, so
     every model trains only on samples no other model is validated on."""
