@@ -44,6 +44,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import cache, parallel, results, studies
+from . import claims as claims_engine
 from .params import ParameterError
 from .paths import figures_root, repo_root
 
@@ -59,10 +60,27 @@ class Outcome:
     study: str
     status: str            # "ok", "failed" or "skipped" (inputs unchanged: the outputs were kept)
     wall_s: float
-    holding: int = 0
-    scored: int = 0
+    counts: dict | None = None  # the engine's verdict counts (claims.counts) of results.json's claims
     error: str = ""
     log: str = ""          # the run's log: <out>/<study>/run.log, or run.failed.log
+
+    @property
+    def holding(self) -> int:
+        """How many of the paper's claims hold (beyond-paper rows apart, as in the headline)."""
+        return self.counts["paper"]["holds"] if self.counts else 0
+
+    @property
+    def scored(self) -> int:
+        """How many of the paper's claims were scored."""
+        return self.counts["paper"]["n"] if self.counts else 0
+
+    def verdicts(self) -> str:
+        """The counts in a few words: "3 of 13 hold (1 partial, 4 fail, 5 untestable); beyond 1 of 2"."""
+        if not self.counts:
+            return "-"
+        p, b = self.counts["paper"], self.counts["beyond"]
+        text = f"{p['holds']} of {p['n']} hold ({p['partial']} partial, {p['fails']} fail, {p['untestable']} untestable)"
+        return text + (f"; beyond {b['holds']} of {b['n']}" if b["n"] else "")
 
 
 @dataclass(frozen=True)
@@ -202,8 +220,7 @@ def _unchanged(study: studies.Study, params, current: dict) -> Outcome | None:
         doc = results.load(final / "results.json")
     except (OSError, ValueError, TypeError, KeyError):
         return None
-    return Outcome(study.name, SKIPPED, 0.0, sum(c["holds"] for c in doc["claims"]), len(doc["claims"]),
-                   log=str(final / "run.log"))
+    return Outcome(study.name, SKIPPED, 0.0, claims_engine.counts(doc["claims"]), log=str(final / "run.log"))
 
 
 def job_for(study: studies.Study, params, env: dict | None = None, inputs_doc: dict | None = None) -> Job:
@@ -287,7 +304,7 @@ def _check_results(job: Job, wall: float) -> Outcome:
         tmp = path.with_suffix(".json.tmp")
         tmp.write_text(json.dumps(doc, indent=1, sort_keys=False) + "\n")
         os.replace(tmp, path)
-    return Outcome(job.study, "ok", wall, sum(c["holds"] for c in doc["claims"]), len(doc["claims"]))
+    return Outcome(job.study, "ok", wall, claims_engine.counts(doc["claims"]))
 
 
 def _finish(job: Job, ok: bool) -> str:
@@ -416,8 +433,8 @@ class _Lines:
 def summary(outcomes: list[Outcome]) -> str:
     rows = [(o.study, "unchanged, skipped" if o.status == SKIPPED else o.status,
              "-" if o.status == SKIPPED else f"{o.wall_s:.1f} s",
-             f"{o.holding} / {o.scored}" if o.status in ("ok", SKIPPED) else "-", o.error) for o in outcomes]
-    return results.markdown_table(("study", "status", "wall", "claims holding / scored", "error"), rows)
+             o.verdicts() if o.status in ("ok", SKIPPED) else "-", o.error) for o in outcomes]
+    return results.markdown_table(("study", "status", "wall", "the paper's claims (engine verdicts)", "error"), rows)
 
 
 def write_indexes(out: Path) -> None:

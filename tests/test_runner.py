@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 import studylib.cache
-from studylib import cli, results, runner
+from studylib import claims, cli, results, runner
 from test_notebooks import toy_study, use_toys
 
 SAVE = ("from studylib import claims\nfrom studylib.results import Run\n"
@@ -126,12 +126,23 @@ def test_force_and_skipped_exit_status(tmp_path, monkeypatch, capsys):
 
     def fake_run(names, profile, out, overrides, data_dir, **kwargs):
         calls.append(kwargs)
-        return [runner.Outcome("toy", runner.SKIPPED, 0.0, 1, 1)]
+        rows = [{"verdict": "holds"}]
+        return [runner.Outcome("toy", runner.SKIPPED, 0.0, claims.counts(rows))]
 
     monkeypatch.setattr(runner, "run", fake_run)
     assert cli.main(["run", "-q"]) == 0 and cli.main(["run", "--force", "-q"]) == 0
     assert [c["force"] for c in calls] == [False, True]
-    assert "toy | unchanged, skipped | - | 1 / 1" in capsys.readouterr().out
+    assert "toy | unchanged, skipped | - | 1 of 1 hold (0 partial, 0 fail, 0 untestable)" in capsys.readouterr().out
+
+
+def test_the_batch_summary_counts_as_the_engine_does():
+    """The paper's claims by level, beyond-paper rows apart (not every row's ``holds`` summed)."""
+    rows = ([{"verdict": "holds"}] * 2 + [{"verdict": "partial"}, {"verdict": "fails"}, {"verdict": "untestable"}]
+            + [{"verdict": "holds", "beyond": True}, {"verdict": "fails", "beyond": True}])
+    o = runner.Outcome("toy", "ok", 1.0, claims.counts(rows))
+    assert (o.holding, o.scored) == (2, 5)
+    assert o.verdicts() == "2 of 5 hold (1 partial, 1 fail, 1 untestable); beyond 1 of 2"
+    assert "toy | ok | 1.0 s | 2 of 5 hold" in runner.summary([o, runner.Outcome("bad", "failed", 2.0, error="x")])
 
 
 @pytest.mark.notebook
