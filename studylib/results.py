@@ -57,17 +57,24 @@ def git_commit(root: Path | None = None) -> str:
         return "unknown"
 
 
-def _check_number_tree(obj, where: str) -> None:
+def _leaves(obj, where: str):
+    """(path, value) of every leaf of nested dicts and lists (``metrics.table1[0].rmse``)."""
     if isinstance(obj, dict):
         for k, v in obj.items():
-            _check_number_tree(v, f"{where}.{k}")
+            yield from _leaves(v, f"{where}.{k}")
     elif isinstance(obj, (list, tuple)):
         for i, v in enumerate(obj):
-            _check_number_tree(v, f"{where}[{i}]")
-    elif isinstance(obj, bool) or not isinstance(obj, (int, float)):
-        raise TypeError(f"{where} must be a plain number (or dict/list of numbers), got {obj!r}")
-    elif not math.isfinite(obj):
-        raise ValueError(f"{where} is not finite: {obj!r}")
+            yield from _leaves(v, f"{where}[{i}]")
+    else:
+        yield where, obj
+
+
+def _check_number_tree(obj, where: str) -> None:
+    for at, v in _leaves(obj, where):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise TypeError(f"{at} must be a plain number (or dict/list of numbers), got {v!r}")
+        if not math.isfinite(v):
+            raise ValueError(f"{at} is not finite: {v!r}")
 
 
 def _plain_numbers(obj):
@@ -321,14 +328,9 @@ def validate(doc: dict) -> None:
 
 def _check_finite(obj, where: str) -> None:
     """Strict JSON: no NaN or infinity anywhere (a value that cannot be computed is null)."""
-    if isinstance(obj, dict):
-        for k, v in obj.items():
-            _check_finite(v, f"{where}.{k}")
-    elif isinstance(obj, (list, tuple)):
-        for j, v in enumerate(obj):
-            _check_finite(v, f"{where}[{j}]")
-    elif isinstance(obj, float) and not math.isfinite(obj):
-        raise ValueError(f"{where} is not finite ({obj!r}): use null and say why in the note")
+    for at, v in _leaves(obj, where):
+        if isinstance(v, float) and not math.isfinite(v):
+            raise ValueError(f"{at} is not finite ({v!r}): use null and say why in the note")
 
 
 def load(path) -> dict:
