@@ -15,6 +15,7 @@ from ...params import StudyParams
 from ...plants import flexure
 from ...plants.flexure import FlexurePlant
 from ...results import markdown_table
+from ...seeds import child_stream
 from ...signals import lowpass
 from ...trajectories import scale_to, smooth_random_nonperiodic
 
@@ -32,11 +33,6 @@ TRACK_WAVELENGTH = 4.0          # section 3.6, Fig. 7
 PIPELINE = 1                    # version of process(): part of the cache key of the processed sets
 
 
-def _stream(P: StudyParams, *key: int) -> np.random.Generator:
-    """An independent random stream for each use (paths, splits, subsets)."""
-    return np.random.default_rng(np.random.SeedSequence(P.seed, spawn_key=(1,) + key))
-
-
 # == data (section 3.1) ==========================================================================
 @dataclass(frozen=True)
 class Spec:
@@ -48,7 +44,7 @@ class Spec:
     duration: float      # s
     trim: float          # s dropped at each end
     group: int           # offset group of the plant
-    seed: int            # path seed (a SeedSequence entropy)
+    seed: int            # the study's seed; the path's stream is named by (kind, index) under it
 
 
 def train_specs(P: StudyParams) -> list[Spec]:
@@ -65,16 +61,13 @@ def track_spec(P: StudyParams) -> Spec:
     return Spec("track", 0, TRACK_WAVELENGTH, P.track_duration, P.track_trim, TEST_GROUP, P.seed)
 
 
-_KIND = {"train": 0, "test": 1, "track": 2}
-
-
 def end_effector_path(spec: Spec, amplitude: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """The reference (t (N,), xy (N, 2) m): eq. 5 non-periodic smooth random functions for x and y,
     each scaled to a peak of ``amplitude``; its own seed per (kind, index)."""
 
     n = int(round(spec.duration / dt))
     t = np.arange(n) * dt
-    rng = np.random.default_rng(np.random.SeedSequence(spec.seed, spawn_key=(1, 0, _KIND[spec.kind], spec.index)))
+    rng = child_stream(spec.seed, "end-effector path", spec.kind, spec.index)
     f = smooth_random_nonperiodic(t, spec.wavelength, length=spec.duration, n_channels=2, rng=rng)
     return t, scale_to(f, amplitude)
 
@@ -172,7 +165,7 @@ def validation_labels(n_total: int, P: StudyParams) -> np.ndarray:
     every model trains only on samples no other model is validated on."""
     n_val = int(round(P.val_fraction * n_total))
     lab = np.zeros(n_total, dtype=bool)
-    lab[_stream(P, 2).permutation(n_total)[:n_val]] = True
+    lab[child_stream(P.seed, "validation labels").permutation(n_total)[:n_val]] = True
     return lab
 
 

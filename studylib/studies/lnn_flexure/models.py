@@ -17,8 +17,9 @@ from ...identification import svd_identify
 from ...learners import MLPRegressor
 from ...learners.delan import DeLaNRegressor
 from ...params import StudyParams
+from ...seeds import child_stream
 from ...trainer import TrainConfig, set_seed
-from .data import Data, Subset, _stream, features, inner_mask, mae, split_subset, subsample, xy_of
+from .data import Data, Subset, features, inner_mask, mae, split_subset, subsample, xy_of
 
 LNN_ACTIVATIONS = ("softplus", "sigmoid", "relu", "tanh")    # section 3.3, on 6 × 32
 # Section 3.4 names no FNN candidates, only that "a similar procedure" to section 3.3's is followed:
@@ -305,7 +306,7 @@ def lnn_stage(data: Data, P: StudyParams, plant) -> dict:
     "size": {(layers, neurons) label: result}, "samples": {n: result}, "extrap": {...}}.
     """
     d, lab = data.all, data.labels
-    main_sub = split_subset(len(d), P.lnn_samples, lab, _stream(P, 3))
+    main_sub = split_subset(len(d), P.lnn_samples, lab, child_stream(P.seed, "LNN subset"))
     jobs = {"main": _lnn_job(d, main_sub, P, P.lnn_layers, P.lnn_neurons, P.lnn_activation, P.lnn_seeds,
                              P.lnn_epochs, "main", keep=True)}
     for act in LNN_ACTIVATIONS:
@@ -320,13 +321,13 @@ def lnn_stage(data: Data, P: StudyParams, plant) -> dict:
     # compared on one set, not each count on its own validation samples
     common = np.sort(main_sub.val)
     for n in P.sample_counts:
-        sub = split_subset(len(d), n, lab, _stream(P, 4, n))
+        sub = split_subset(len(d), n, lab, child_stream(P.seed, "LNN sample-count subset", n))
         jobs[f"samples/{n}"] = _lnn_job(d, sub, P, P.lnn_layers, P.lnn_neurons, P.lnn_activation,
                                         P.study_seeds, P.study_epochs, f"{n} samples", eval_idx=common)
     # extrapolation: the inner workspace only
     inner = np.nonzero(inner_mask(xy_of(d, plant), P))[0]
     pick = inner[subsample(len(inner), P.lnn_samples)]
-    rng = _stream(P, 5)
+    rng = child_stream(P.seed, "inner-workspace subset")
     isub = Subset(rng.permutation(pick[~lab[pick]]), rng.permutation(pick[lab[pick]]))
     jobs["extrap/lnn"] = _lnn_job(d, isub, P, P.lnn_layers, P.lnn_neurons, P.lnn_activation, P.study_seeds,
                                   P.study_epochs, "inner LNN", keep=True)
@@ -365,8 +366,8 @@ def fnn_stage(data: Data, P: StudyParams, lnn_model) -> dict:
     t = data.test_all
     X_test, r_test = features(t, None, ("q", "qd")), t.tau - lnn_force(lnn_model, t)
 
-    def job(n, layers, neurons, act, n_seeds, epochs, label, keep=False, key=0):
-        sub = split_subset(len(d), n, lab, _stream(P, 6, key))
+    def job(n, layers, neurons, act, n_seeds, epochs, label, keep=False, key=("main",)):
+        sub = split_subset(len(d), n, lab, child_stream(P.seed, "FNN subset", *key))
         return FNNJob(layers=layers, neurons=neurons, activation=act, n_seeds=n_seeds, epochs=tuple(epochs),
                       lrs=tuple(P.fnn_lrs), batch_size=P.batch_size, seed=P.seed,
                       X=features(d, sub.train, ("q", "qd")), y=resid[sub.train],
@@ -378,15 +379,15 @@ def fnn_stage(data: Data, P: StudyParams, lnn_model) -> dict:
                                      "main", keep=True)
     for act in FNN_ACTIVATIONS:
         jobs[f"act/{act}"], _ = job(P.fnn_study_samples, P.fnn_act_layers, P.fnn_act_neurons, act,
-                                    P.fnn_study_seeds, P.fnn_study_epochs, f"{act}", key=1)
+                                    P.fnn_study_seeds, P.fnn_study_epochs, f"{act}", key=("side studies",))
     for layers in P.fnn_size_layers:
         for neurons in P.fnn_size_neurons:
             jobs[f"size/{layers}x{neurons}"], _ = job(P.fnn_study_samples, layers, neurons, "tanh",
                                                       P.fnn_study_seeds, P.fnn_study_epochs,
-                                                      f"{layers}x{neurons}", key=1)
+                                                      f"{layers}x{neurons}", key=("side studies",))
     for n in P.fnn_sample_counts:
         jobs[f"samples/{n}"], _ = job(n, P.fnn_layers, P.fnn_neurons, "tanh", P.fnn_study_seeds,
-                                      P.fnn_study_epochs, f"{n} samples", key=2 + n)
+                                      P.fnn_study_epochs, f"{n} samples", key=("sample count", n))
     names = list(jobs)
     res = dict(zip(names, run_jobs([jobs[k] for k in names], P, "FNN trainings")))
     return {"main": res["main"] | {"subset": subs["main"]},
