@@ -91,7 +91,7 @@ def test_servo_follows_commanded_angles_at_the_commanded_speed():
     theta = np.array([[115.0, 65.0, 110.0, 90.0]])
     T = 29 / 120
     omega = np.diff(np.concatenate([[90.0], theta[0]]))[None] / T
-    run = FinPlant().run(theta, omega, 29, seed=1, pause_s=0.0)
+    run = FinPlant().dataset(theta, omega, 29, seed=1, pause_s=0.0)
     ends = run.theta[0, 28::29]
     assert ends == pytest.approx(theta[0], abs=1.0)
     mid = run.theta[0, 29 + 14]  # half-way through the 2nd flap: half-way from 115 to 65 degrees
@@ -102,7 +102,7 @@ def test_two_runs_of_one_input_differ_by_disturbance_and_noise_only():
     theta = np.array([[110.0, 70.0, 90.0]])
     omega = np.diff(np.concatenate([[90.0], theta[0]]))[None] / (29 / 120)
     plant = FinPlant()
-    a, b, a2 = (plant.run(theta, omega, 29, seed=s, pause_s=0.0) for s in (1, 2, 1))
+    a, b, a2 = (plant.dataset(theta, omega, 29, seed=s, pause_s=0.0) for s in (1, 2, 1))
     np.testing.assert_array_equal(a.ft, a2.ft)  # seeded
     diff = np.sqrt(((a.ft_clean - b.ft_clean) ** 2).mean(axis=(0, 1)))
     size = np.sqrt((a.ft_clean ** 2).mean(axis=(0, 1)))
@@ -115,3 +115,8 @@ def test_sensor_noise_has_content_above_30_hz():
     spec = np.abs(np.fft.rfft(x, axis=0)) ** 2
     f = np.fft.rfftfreq(4096, 1 / p.fs)
     assert spec[f > 30].sum() > 0.4 * spec.sum()
+
+
+def test_the_data_method_has_one_name():
+    """plants.base.Plant: the fin's data method is ``dataset``; the old alias ``run`` is gone."""
+    assert not hasattr(FinPlant, "run") and callable(FinPlant().dataset)

@@ -313,7 +313,7 @@ class FinRun:
 
 
 class FinPlant:
-    """The fin: ``run(theta, omega, flap_samples, seed)`` replays command sequences, returns a FinRun."""
+    """The fin: ``dataset(theta, omega, flap_samples, seed)`` replays command sequences, returns a FinRun."""
 
     def __init__(self, params: FinParams | None = None):
         self.params = params or FinParams()
@@ -376,8 +376,6 @@ class FinPlant:
             fin.close()
         noise = sensor_noise(n_seq * per_seq, p, rng).reshape(n_seq, per_seq, 6)
         return FinRun(ft=out + noise, ft_clean=out, theta=ang, t=np.arange(per_seq) / p.fs)
-
-    run = dataset  # the old name of the one data method (plants.base.Plant), until study 02 calls dataset
 
     def snapshot(self, theta_deg: float = 110.0, bend: float = 0.25, width: int = 480,
                  height: int = 360) -> np.ndarray:

@@ -111,8 +111,8 @@ def angular_velocity(theta: np.ndarray, T: float) -> np.ndarray:
 def _run_experiment(job):
     """One experiment (a tank session, its own seed): its command sequences on the plant."""
     plant_params, theta, omega, flap_samples, seed, pause_s, progress = job
-    run = FinPlant(FinParams(**plant_params)).run(theta, omega, flap_samples, seed=seed, pause_s=pause_s,
-                                                  progress=progress, desc=f"experiment seed {seed}")
+    run = FinPlant(FinParams(**plant_params)).dataset(theta, omega, flap_samples, seed=seed, pause_s=pause_s,
+                                                      progress=progress, desc=f"experiment seed {seed}")
     return {"ft": run.ft, "ft_clean": run.ft_clean, "theta": run.theta, "t": run.t}
 
 
@@ -416,7 +416,7 @@ def replay_commands(theta_after: np.ndarray, T: float) -> tuple[np.ndarray, np.n
 
 def _replays(job):
     plant_params, theta, omega, flap_samples, seed, pause_s = job
-    run = FinPlant(FinParams(**plant_params)).run(theta, omega, flap_samples, seed=seed, pause_s=pause_s)
+    run = FinPlant(FinParams(**plant_params)).dataset(theta, omega, flap_samples, seed=seed, pause_s=pause_s)
     return run.ft
 
 
