@@ -5,7 +5,7 @@ the defect classes that once let a claim pass)."""
 import numpy as np
 import pytest
 
-from studylib import studies
+from studylib import parallel, studies
 from studylib.params import ParameterError
 from studylib.studies import batoid_fin as bf
 
@@ -13,6 +13,21 @@ from studylib.studies import batoid_fin as bf
 @pytest.fixture
 def P():
     return studies.resolve(bf.STUDY, "ci")
+
+
+@pytest.fixture
+def calls(monkeypatch):
+    """``studylib.parallel.map`` in-process (``STUDYLIB_JOBS=1``), each call's items recorded."""
+    monkeypatch.setenv(parallel.ENV_JOBS, "1")
+    seen, real = [], parallel.map
+
+    def recording(fn, items, *args, **kw):
+        items = list(items)
+        seen.append(items)
+        return real(fn, items, *args, **kw)
+
+    monkeypatch.setattr(parallel, "map", recording)
+    return seen
 
 
 def test_commands_alternate_within_the_bounds_and_end_at_90():
@@ -97,16 +112,10 @@ def test_jobs_put_the_lstm_seeds_first_and_batch_the_mlp_seeds(P):
     assert {j.data for j in J if j.role == "mlp_raw"} == {"raw"}
 
 
-def test_train_all_goes_through_one_mapper_call_and_keeps_every_seed(P):
+def test_train_all_goes_through_one_parallel_map_call_and_keeps_every_seed(P, calls):
     s = _tiny_split()
-    calls = []
-
-    def mapper(fn, items, desc=None):
-        calls.append(list(items))
-        return [fn(x) for x in items]
-
     Q = P.replace(epochs=2, sweep_epochs=1, n_seeds=2)
-    out = bf.train_all({"filtered": s, "raw": s}, Q, mapper=mapper)
+    out = bf.train_all({"filtered": s, "raw": s}, Q)
     assert len(calls) == 1 and len(calls[0]) == len(bf.jobs(Q))
     for key in ("mlp", "lstm", "mlp_raw"):
         m = out[key]["summary"]
@@ -118,6 +127,26 @@ def test_train_all_goes_through_one_mapper_call_and_keeps_every_seed(P):
     # the batched MLP's first seed is the one-seed fit with that seed
     one = bf.fit("MLP", Q.mlp_layers, s, Q, seeds=(1,))["summary"]["test_acc"][0]
     assert one == pytest.approx(out["mlp"]["summary"]["test_acc"][1], rel=1e-4)
+
+
+def test_every_task_batch_goes_through_parallel_map(P, calls, tmp_path):
+    """One convention for running in parallel: no mapper argument, each batch one parallel.map call."""
+    import inspect
+
+    for fn in (bf.make_episodes, bf.train_all, bf.validation_runs, bf.validation_errors):
+        assert "mapper" not in inspect.signature(fn).parameters, fn.__name__
+    Q = P.replace(n_experiments=3, seqs_per_experiment=1, n_flaps=3, flap_samples=4, pause_s=0.0, split=(1, 1, 1),
+                  batch_size=1, data_dir=str(tmp_path))
+    plant = bf.FinPlant()
+    ep = bf.make_episodes(Q, plant)
+    assert len(calls) == 1 and len(calls[0]) == 3 and ep.signals.shape == (3, 12, 6)  # one task an experiment
+    again = bf.make_episodes(Q, plant)  # from the cache: nothing to run
+    assert len(calls) == 1 and np.array_equal(again.signals, ep.signals)
+    T = bf.flap_period(Q, plant)
+    theta = ep.commands[:1]
+    runs = bf.validation_runs(plant, Q, bf.replay_commands(theta, T), theta, theta)
+    assert len(calls) == 2 and len(calls[1]) == 3  # Group 1, Group 2 and the floor
+    assert runs["vg1"].shape == (Q.n_repeats, 12, 6) and runs["vg2_test1"].shape == runs["vg2_test2"].shape
 
 
 def test_epoch_costs_and_counted_work(P):
@@ -141,19 +170,13 @@ def test_position_summary_per_seed():
     assert first["theta_before"].shape == theta.shape
 
 
-def test_validation_errors_pair_the_groups_and_keep_every_test(P):
+def test_validation_errors_pair_the_groups_and_keep_every_test(P, calls):
     rng = np.random.default_rng(4)
     target = rng.normal(size=(40, 6))
     filt = {"vg1": target + 0.1 * rng.normal(size=(2, 40, 6)), "vg1_floor": target + 0.1 * rng.normal(size=(2, 40, 6)),
             "vg2_test1": rng.normal(size=(2, 40, 6)), "vg2_test2": rng.normal(size=(2, 40, 6))}
-    seen = []
-
-    def mapper(fn, items, desc=None):
-        seen.extend(items)
-        return [fn(x) for x in items]
-
-    v = bf.validation_errors(target, filt, np.ones(6), P, mapper=mapper)
-    assert len(seen) == 6
+    v = bf.validation_errors(target, filt, np.ones(6), P)
+    assert len(calls) == 1 and len(calls[0]) == 6
     assert np.asarray(v["vg1"]["channels"]).shape == (2, 6) and len(v["vg2"]["overall"]) == 2
     exact = bf.dtw_errors(filt["vg2_test1"][1], filt["vg2_test2"][1], np.ones(6), P.dtw_radius)["exact"]
     assert v["vg2"]["overall"][1] == pytest.approx(exact["overall"])  # eq. 11 exact, test2 against test1

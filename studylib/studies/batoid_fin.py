@@ -23,7 +23,7 @@ from functools import partial
 import numpy as np
 
 from .. import claims as claims_engine
-from .. import metrics
+from .. import metrics, parallel
 from ..cache import Cache
 from ..dataset import Episodes, Windows
 from ..learners import LSTMRegressor, MLPRegressor
@@ -116,12 +116,10 @@ def _run_experiment(job):
     return {"ft": run.ft, "ft_clean": run.ft_clean, "theta": run.theta, "t": run.t}
 
 
-def make_episodes(P: Params, plant: FinPlant | None = None, mapper=None) -> Episodes:
-    """All sequences of all experiments as Episodes (raw F/T), cached in ``data/``.
-
-    ``mapper(fn, items, desc=...)`` runs the experiments (e.g. ``studylib.parallel.map``)."""
+def make_episodes(P: Params, plant: FinPlant | None = None) -> Episodes:
+    """All sequences of all experiments as Episodes (raw F/T), cached in ``data/``; the
+    experiments run through ``studylib.parallel.map`` (one task each)."""
     plant = plant or FinPlant()
-    mapper = mapper or (lambda fn, items, desc=None: [fn(x) for x in items])
     T = flap_period(P, plant)
     rng = np.random.default_rng(P.seed)
     theta = command_sequences(P.n_experiments * P.seqs_per_experiment, P.n_flaps, rng)
@@ -133,7 +131,7 @@ def make_episodes(P: Params, plant: FinPlant | None = None, mapper=None) -> Epis
         s = P.seqs_per_experiment
         jobs = [(asdict(plant.params), theta[e * s:(e + 1) * s], omega[e * s:(e + 1) * s], P.flap_samples,
                  1000 * P.seed + e, P.pause_s, False) for e in range(P.n_experiments)]
-        runs = mapper(_run_experiment, jobs, desc="experiments")
+        runs = parallel.map(_run_experiment, jobs, desc="experiments")
         ep = Episodes(signals=np.concatenate([r["ft"] for r in runs]), t=runs[0]["t"], commands=theta,
                       labels=omega, groups=np.repeat(np.arange(P.n_experiments), s), channels=CHANNELS,
                       extras={"ft_clean": np.concatenate([r["ft_clean"] for r in runs]),
@@ -313,14 +311,12 @@ def _run_job(job: Job, splits: dict, P: Params) -> dict:
     return out
 
 
-def train_all(splits: dict, P: Params, mapper=None) -> dict:
-    """All trainings of :func:`jobs` through one ``mapper(fn, items, desc=...)`` call
-    (``studylib.parallel.map``, or a plain loop): {"mlp", "lstm", "mlp_raw"} → {"summary", "pred"}
-    (the compared models, on the filtered data but "mlp_raw"), and "sweep" → the Fig. 4 cells'
-    summaries, MLP then LSTM, by layers."""
-    mapper = mapper or (lambda fn, items, desc=None: [fn(x) for x in items])
+def train_all(splits: dict, P: Params) -> dict:
+    """All trainings of :func:`jobs` in one ``studylib.parallel.map`` call: {"mlp", "lstm",
+    "mlp_raw"} → {"summary", "pred"} (the compared models, on the filtered data but "mlp_raw"),
+    and "sweep" → the Fig. 4 cells' summaries, MLP then LSTM, by layers."""
     todo = jobs(P)
-    done = mapper(partial(_run_job, splits=splits, P=P), todo, desc="trainings")
+    done = parallel.map(partial(_run_job, splits=splits, P=P), todo, desc="trainings")
     groups: dict = {}
     for job, out in zip(todo, done):
         groups.setdefault((job.role, job.kind, job.layers), []).append((job.seeds, out))
@@ -420,12 +416,11 @@ def _replays(job):
     return run.ft
 
 
-def validation_runs(plant: FinPlant, P: Params, vg1_cmd, vg2_theta, vg1_true_theta, mapper=None) -> dict:
+def validation_runs(plant: FinPlant, P: Params, vg1_cmd, vg2_theta, vg1_true_theta) -> dict:
     """Group 1: the predicted commands replayed ``n_repeats`` times. Group 2: a new input run
     2·``n_repeats`` times (test1, test2 pairs). Beyond the paper, the Group 1 target's own true
     commands replayed ``n_repeats`` times ("vg1_floor": the random error of that very sequence).
-    Raw F/T (repeats, samples, 6) each."""
-    mapper = mapper or (lambda fn, items, desc=None: [fn(x) for x in items])
+    Raw F/T (repeats, samples, 6) each; the three runs go through ``studylib.parallel.map``."""
     T = flap_period(P, plant)
     th1, om1 = vg1_cmd
     th2 = np.atleast_2d(vg2_theta)
@@ -436,7 +431,7 @@ def validation_runs(plant: FinPlant, P: Params, vg1_cmd, vg2_theta, vg1_true_the
     th3 = np.atleast_2d(vg1_true_theta)
     jobs.append((asdict(plant.params), np.repeat(th3, P.n_repeats, 0),
                  np.repeat(angular_velocity(th3, T), P.n_repeats, 0), P.flap_samples, 30_000 + P.seed, P.pause_s))
-    ft1, ft2, ft3 = mapper(_replays, jobs, desc="validation runs")
+    ft1, ft2, ft3 = parallel.map(_replays, jobs, desc="validation runs")
     return {"vg1": ft1, "vg2_test1": ft2[0::2], "vg2_test2": ft2[1::2], "vg1_floor": ft3}
 
 
@@ -464,16 +459,15 @@ def _pair_errors(pair, span, radius):
 GROUPS = ("vg1", "vg2", "vg1_floor")
 
 
-def validation_errors(target: np.ndarray, filt: dict, span: np.ndarray, P: Params, mapper=None) -> dict:
-    """Eq. 12 for every test of the three groups, the pairs through ``mapper`` (fastdtw is pure
-    Python): Group 1 and its floor against ``target``, Group 2's test2 against its test1.
-    Returns :func:`summarise_groups` of them."""
-    mapper = mapper or (lambda fn, items, desc=None: [fn(x) for x in items])
+def validation_errors(target: np.ndarray, filt: dict, span: np.ndarray, P: Params) -> dict:
+    """Eq. 12 for every test of the three groups, the pairs through ``studylib.parallel.map``
+    (fastdtw is pure Python): Group 1 and its floor against ``target``, Group 2's test2 against
+    its test1. Returns :func:`summarise_groups` of them."""
     pairs = {"vg1": [(target, a) for a in filt["vg1"]],
              "vg2": list(zip(filt["vg2_test1"], filt["vg2_test2"])),
              "vg1_floor": [(target, a) for a in filt["vg1_floor"]]}
     flat = [p for g in GROUPS for p in pairs[g]]
-    errs = mapper(partial(_pair_errors, span=span, radius=P.dtw_radius), flat, desc="DTW")
+    errs = parallel.map(partial(_pair_errors, span=span, radius=P.dtw_radius), flat, desc="DTW")
     out, i = {}, 0
     for g in GROUPS:
         out[g] = errs[i:i + len(pairs[g])]
