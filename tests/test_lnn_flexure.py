@@ -541,13 +541,3 @@ def test_the_package_keeps_its_imports_at_the_top():
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 inner = [n for n in ast.walk(node) if isinstance(n, (ast.Import, ast.ImportFrom))]
                 assert not inner, f"{f.name}: {node.name} imports inside"
-
-
-def test_plot_functions_are_named_after_the_files_the_notebook_saves():
-    import json
-    import re
-
-    nb = json.loads(lf.STUDY.notebook.read_text())
-    code = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code")
-    pairs = re.findall(r"run\.show\(lf\.plot_(\w+)\(.*\), \"(\w+)\"\)", code)
-    assert len(pairs) == 7 and all(a == b for a, b in pairs), pairs

@@ -1,6 +1,7 @@
 """Every study notebook runs in its ci profile through the runner; the batch survives a failure,
 runs in parallel with the same bits as in sequence, and never leaves a study's folder half new."""
 
+import ast
 import json
 import os
 from dataclasses import dataclass
@@ -47,6 +48,34 @@ def test_committed_notebooks_have_no_outputs_and_a_kernelspec():
         for cell in nb["cells"]:
             if cell["cell_type"] == "code":
                 assert not cell["outputs"] and cell["execution_count"] is None, path.name
+
+
+def _code(path: Path) -> str:
+    return "\n".join("".join(c["source"]) for c in json.loads(path.read_text())["cells"] if c["cell_type"] == "code")
+
+
+@pytest.mark.parametrize("name", STUDIES)
+def test_notebooks_use_the_shared_chores(name):
+    """Issue 18: timing, save-and-show and the last cell go through ``Run`` (no hand copies)."""
+    code = _code(studies.get(name).notebook)
+    for chore, helper in (("perf_counter", "run.timed"), ("plt.show", "run.show"), ("run.figure(", "run.show"),
+                          ("run.summary()", "run.finish's scorecard"), ("ax.imshow(plant.snapshot", "plots.plant_figure")):
+        assert chore not in code, f"{name}: {chore} by hand; use {helper}"
+    assert code.rstrip().splitlines()[-1].startswith("run.finish("), "the last cell returns the scorecard"
+
+
+@pytest.mark.parametrize("name", STUDIES)
+def test_plot_functions_are_named_after_the_files_they_write(name):
+    """``run.show(x.plot_fig8(...), "fig8")``: a reader finds the function from the file's name."""
+    shown = [node for node in ast.walk(ast.parse(_code(studies.get(name).notebook)))
+             if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "show"
+             and isinstance(node.func.value, ast.Name) and node.func.value.id == "run"]
+    assert shown, f"{name} shows no figure through run.show"
+    for call in shown:
+        drawn, fname = call.args[0], call.args[1]
+        assert isinstance(fname, ast.Constant), f"{name}: run.show's file name is a literal"
+        if isinstance(drawn, ast.Call) and isinstance(drawn.func, ast.Attribute) and drawn.func.attr.startswith("plot_"):
+            assert drawn.func.attr == f"plot_{fname.value}", f"{name}: {drawn.func.attr} writes {fname.value}.png"
 
 
 @dataclass(frozen=True)
