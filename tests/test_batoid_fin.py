@@ -349,3 +349,20 @@ def test_claims_on_a_training_stopped_by_its_epoch_cap_are_untestable():
     got = _verdicts(res)
     assert all(got[c] == "untestable" for c in ("vg1_above_vg2", "gap_small_against_random", "torques_fz_match_better",
                                                   "vg1_above_own_floor"))
+
+
+def test_the_study_is_a_package_with_every_import_at_the_top():
+    """Issue 18: split by concern (data, models, evaluation, claims, figures), no import inside a function."""
+    import ast
+    from pathlib import Path
+
+    folder = Path(bf.__file__).parent
+    assert bf.__file__.endswith("__init__.py")
+    assert sorted(f.name for f in folder.glob("*.py")) == ["__init__.py", "claims.py", "data.py", "evaluation.py",
+                                                          "figures.py", "models.py"]
+    for f in sorted(folder.glob("*.py")):
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                inner = [n for n in ast.walk(node) if isinstance(n, (ast.Import, ast.ImportFrom))]
+                assert not inner, f"{f.name}: {node.name} imports inside"
+    assert all(hasattr(bf, name) for name in bf.__all__)

@@ -1,0 +1,108 @@
+"""Study 02: a DNN inverse model of a batoid-inspired soft fin, validated by replay and DTW.
+
+Paper: "DNN-based Predictive model for a Batoid-inspired Soft Robot"
+(``shared/seeds/02_batoid_soft_robot_dnn.txt``). A servo flaps a soft fin through sequences of 41
+angle commands; a load cell logs the six F/T channels at 120 Hz (29 samples a flap). A network
+maps each flap's 29×6 F/T window to the commanded angular velocity ω (eq. 2): an MLP on the
+flattened window and an LSTM on the sequence, MAE loss, Adam, early stopping (patience 30).
+Predicted ω are integrated into angles (eq. 2) and corrected by eq. 10, replayed on the robot,
+and the achieved F/T compared with the target by DTW (eq. 11-12).
+
+Everything the notebook computes lives in this package, so it is tested, one module a concern:
+``data`` (commands, the experiments on the plant, the low-pass and its band shares, eq. 3, windows
+and the split), ``models`` (the MLP and the LSTM with ``n_seeds`` seeds each, the layer sweep, the
+batch of training jobs, the counted training cost, metrics vs timings), ``evaluation`` (eq. 10 and
+its per-seed summary, the validation groups and their DTW errors), ``claims`` (the declared claims,
+:data:`CLAIMS`, evaluated by :mod:`studylib.claims`) and ``figures`` (tables and figures). This
+module holds the typed parameters, the profiles and the study's registration, and re-exports what
+the notebook and the tests use.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ...dataset import Episodes, Windows
+from ...params import ParameterError, StudyParams, bounded
+from ...plants.fin import CHANNELS, UNITS, FinParams, FinPlant
+from ...signals import fft_lowpass
+from .. import Study
+from .claims import (ACC_FLOOR, CLAIMS, CUT_FACTOR, FILTER_GAIN, KNEE, PAPER, SHARE_MAX, TOL_PP, claims)
+from .data import (LOWER, NAME, REST, UPPER, Scaling, Split, angular_velocity, band_share, command_sequences,
+                   describe_plant, flap_period, lowpass, make_episodes, split, windows)
+from .evaluation import (ANGLE_LIMITS, GROUPS, POSITION_KEYS, dtw_error, dtw_errors, end_node_correction, integrate,
+                         position_errors, position_summary, replay_commands, summarise_groups, validation_errors,
+                         validation_runs)
+from .figures import accuracy_rows, dtw_rows, plot_fig3, plot_fig4, plot_fig5, plot_fig6, plot_fig7, plot_fig8
+from .models import (PAPER_MLP_PARAMETERS, PARTS, WALL_CLOCK, Job, epoch_costs, fit, inputs, jobs, make_model,
+                     merge_fits, multiply_adds, numbers, sweep_training_seeds, train_all, train_config, training_seeds,
+                     wall_clock)
+
+
+@dataclass(frozen=True)
+class Params(StudyParams):
+    n_experiments: int = bounded(3, 1000)          # experiments (paper: 10), one tank session each
+    seqs_per_experiment: int = bounded(1, 1000)    # input sequences an experiment (paper: 10)
+    n_flaps: int = bounded(3, 1000)                # commands a sequence (paper: 41, the last always 90°)
+    flap_samples: int = bounded(4, 1000)           # F/T samples a flap at 120 Hz (paper: ~29); T = flap_samples/120 s
+    pause_s: float = bounded(0.0, 600.0)           # rest between sequences (paper: 5 s)
+    split: tuple[int, ...] = bounded(1, 1000, length=3)  # experiments to train / validate / test (paper: 6/2/2)
+    cutoff_hz: float = bounded(0.0, 60.0, lo_open=True, hi_open=True)  # FFT low-pass cut-off (paper: 30 Hz)
+    hidden: int = bounded(1, 10_000)               # units a hidden layer, MLP and LSTM (paper: 100)
+    mlp_layers: int = bounded(1, 200)              # hidden layers of the chosen MLP (paper: 174-100-100-100-100-1, i.e. 4)
+    lstm_layers: int = bounded(1, 200)             # LSTM layers of the compared LSTM (paper: not stated)
+    epochs: int = bounded(1, 100_000)              # maximum epochs (paper: not stated; early stopping decides)
+    patience: int = bounded(1, 100_000)            # early-stopping patience (paper: 30)
+    batch_size: int = bounded(1, 100_000)          # paper: not stated (Keras' default 32)
+    lr: float = bounded(0.0, 10.0, lo_open=True)   # Adam learning rate (paper: not stated; Adam's default 1e-3)
+    sweep_mlp: tuple[int, ...] = bounded(1, 200)   # MLP hidden-layer counts of Fig. 4 (paper: up to 50)
+    sweep_lstm: tuple[int, ...] = bounded(1, 200)  # LSTM layer counts of Fig. 4
+    sweep_epochs: int = bounded(1, 100_000)        # maximum epochs of each sweep training
+    n_repeats: int = bounded(1, 1000)              # tests of each validation group (paper: 10)
+    dtw_radius: int = bounded(1, 10_000)           # fastdtw radius (beside eq. 12's exact DTW, as a check)
+    n_seeds: int = bounded(2, 100)                 # training seeds of each compared model (paper: not stated)
+    sweep_seeds: int = bounded(1, 100)             # training seeds of each layer-sweep cell
+
+    def check(self):
+        if sum(self.split) != self.n_experiments:
+            raise ParameterError(f"parameter 'split' must be three experiment counts summing to "
+                                 f"n_experiments = {self.n_experiments}, got {self.split}")
+        for name in ("sweep_mlp", "sweep_lstm"):
+            v = getattr(self, name)
+            if len(v) < 2 or list(v) != sorted(set(v)):
+                raise ParameterError(f"parameter {name!r} must be at least two increasing layer counts, got {v}")
+
+
+PROFILES = {
+    "ci": dict(n_experiments=5, seqs_per_experiment=2, n_flaps=11, pause_s=0.5, split=(3, 1, 1), epochs=25,
+               patience=10, sweep_mlp=(1, 4), sweep_lstm=(1, 2), sweep_epochs=3, n_repeats=2, n_seeds=2,
+               progress=False),
+    "paper": dict(epochs=1000, sweep_seeds=3, sweep_mlp=(1, 2, 3, 4, 5, 6, 8, 10, 15, 20, 30, 40, 50),
+                  sweep_lstm=(1, 2, 3, 4, 5, 6, 8, 10), sweep_epochs=1000),
+}
+
+
+STUDY = Study(
+    name=NAME,
+    title="DNN inverse model of a batoid-inspired soft fin, validated by replay and DTW",
+    citation="DNN-based Predictive model for a Batoid-inspired Soft Robot; "
+             "shared/seeds/02_batoid_soft_robot_dnn.txt",
+    params=Params,
+    profiles=PROFILES,
+    claims=CLAIMS,
+)
+
+
+__all__ = [  # what the notebook and the tests use
+    "NAME", "STUDY", "Params", "PROFILES", "CLAIMS", "claims", "PAPER", "PAPER_MLP_PARAMETERS",
+    "ACC_FLOOR", "TOL_PP", "KNEE", "FILTER_GAIN", "CUT_FACTOR", "SHARE_MAX",
+    "REST", "LOWER", "UPPER", "ANGLE_LIMITS", "CHANNELS", "UNITS", "PARTS", "GROUPS", "POSITION_KEYS", "WALL_CLOCK",
+    "Episodes", "Windows", "FinParams", "FinPlant", "Scaling", "Split", "Job", "ParameterError", "fft_lowpass",
+    "flap_period", "command_sequences", "angular_velocity", "make_episodes", "lowpass", "band_share", "windows",
+    "split", "describe_plant",
+    "train_config", "training_seeds", "sweep_training_seeds", "make_model", "inputs", "fit", "merge_fits", "jobs",
+    "train_all", "epoch_costs", "multiply_adds", "numbers", "wall_clock",
+    "integrate", "end_node_correction", "position_errors", "position_summary", "replay_commands", "validation_runs",
+    "dtw_error", "dtw_errors", "validation_errors", "summarise_groups",
+    "accuracy_rows", "dtw_rows", "plot_fig3", "plot_fig4", "plot_fig5", "plot_fig6", "plot_fig7", "plot_fig8",
+]

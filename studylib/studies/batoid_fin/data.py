@@ -1,0 +1,143 @@
+"""Study 02's commands and data: the input sequences (section II.B, eqs. 1-2), the experiments on
+the fin plant (section III), the FFT low-pass and its band shares (section IV.A, Fig. 3), eq. 3's
+scaling, the windows and the split by experiment."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ... import parallel
+from ...cache import Cache
+from ...dataset import Episodes, Windows
+from ...params import StudyParams
+from ...plants.fin import CHANNELS, UNITS, FinParams, FinPlant
+from ...results import markdown_table
+from ...signals import fft_lowpass
+
+NAME = "02_batoid_fin"
+REST = 90.0                 # deg: the flapper's horizontal rest, and every sequence's last command
+LOWER, UPPER = (60, 85), (95, 120)   # deg: the alternating bounds of section II.B
+FS = 120.0                  # Hz: the load cell's rate (the plant's fs), at which the study filters
+
+
+# -- commands (section II.B, eqs. 1-2) ----------------------------------------------------------
+def flap_period(P: StudyParams, plant: FinPlant | None = None) -> float:
+    """T of eq. 2, s: one flap lasts ``flap_samples`` sensor samples."""
+    return P.flap_samples / (plant or FinPlant()).params.fs
+
+
+def command_sequences(n: int, n_flaps: int, rng: np.random.Generator) -> np.ndarray:
+    """(n, n_flaps) integer angles, deg: upper bound [95, 120], lower [60, 85] alternately
+    (upper first, as eq. 1), the last always 90°."""
+    theta = np.empty((n, n_flaps))
+    for k in range(n_flaps - 1):
+        lo, hi = UPPER if k % 2 == 0 else LOWER
+        theta[:, k] = rng.integers(lo, hi + 1, n)
+    theta[:, -1] = REST
+    return theta
+
+
+def angular_velocity(theta: np.ndarray, T: float) -> np.ndarray:
+    """Eq. 2: ω_t = (θ_{t+1} − θ_t) / T, deg/s, each sequence starting from the 90° rest."""
+    theta = np.atleast_2d(theta)
+    prev = np.concatenate([np.full((theta.shape[0], 1), REST), theta[:, :-1]], axis=1)
+    return (theta - prev) / T
+
+
+# -- data (sections III, IV.A) --------------------------------------------------------------------
+def _run_experiment(job):
+    """One experiment (a tank session, its own seed): its command sequences on the plant."""
+    plant_params, theta, omega, flap_samples, seed, pause_s, progress = job
+    run = FinPlant(FinParams(**plant_params)).dataset(theta, omega, flap_samples, seed=seed, pause_s=pause_s,
+                                                      progress=progress, desc=f"experiment seed {seed}")
+    return {"ft": run.ft, "ft_clean": run.ft_clean, "theta": run.theta, "t": run.t}
+
+
+def make_episodes(P: StudyParams, plant: FinPlant | None = None) -> Episodes:
+    """All sequences of all experiments as Episodes (raw F/T), cached in ``data/``; the
+    experiments run through ``studylib.parallel.map`` (one task each)."""
+    plant = plant or FinPlant()
+    T = flap_period(P, plant)
+    rng = np.random.default_rng(P.seed)
+    theta = command_sequences(P.n_experiments * P.seqs_per_experiment, P.n_flaps, rng)
+    omega = angular_velocity(theta, T)
+    key = {"plant": asdict(plant.params), "n_experiments": P.n_experiments, "seqs": P.seqs_per_experiment,
+           "n_flaps": P.n_flaps, "flap_samples": P.flap_samples, "pause_s": P.pause_s, "seed": P.seed}
+
+    def make():
+        s = P.seqs_per_experiment
+        jobs = [(asdict(plant.params), theta[e * s:(e + 1) * s], omega[e * s:(e + 1) * s], P.flap_samples,
+                 1000 * P.seed + e, P.pause_s, False) for e in range(P.n_experiments)]
+        runs = parallel.map(_run_experiment, jobs, desc="experiments")
+        ep = Episodes(signals=np.concatenate([r["ft"] for r in runs]), t=runs[0]["t"], commands=theta,
+                      labels=omega, groups=np.repeat(np.arange(P.n_experiments), s), channels=CHANNELS,
+                      extras={"ft_clean": np.concatenate([r["ft_clean"] for r in runs]),
+                              "theta_measured": np.concatenate([r["theta"] for r in runs])},
+                      meta={"units": list(UNITS), "T_s": T})
+        return ep.to_arrays()
+
+    return Episodes.from_arrays(Cache(P.data_dir or None).get_or_make(f"{NAME}/episodes", key, make,
+                                                                      code=FinPlant))
+
+
+def lowpass(ep: Episodes, P: StudyParams, fs: float = FS) -> Episodes:
+    """The paper's FFT low-pass at ``cutoff_hz``, over each whole sequence (Fig. 3)."""
+    return ep.with_signals(np.stack([fft_lowpass(s, P.cutoff_hz, fs) for s in ep.signals]))
+
+
+def band_share(signals: np.ndarray, cutoff_hz: float, fs: float = FS) -> np.ndarray:
+    """Per channel, the share of the signals' power (each sequence's mean removed) above ``cutoff_hz``."""
+    x = signals - signals.mean(axis=1, keepdims=True)
+    spec = np.abs(np.fft.rfft(x, axis=1)) ** 2
+    f = np.fft.rfftfreq(x.shape[1], 1 / fs)
+    return spec[:, f > cutoff_hz].sum(axis=(0, 1)) / spec.sum(axis=(0, 1))
+
+
+@dataclass
+class Scaling:
+    """Eq. 3 per channel: (x − mean) / (max − min), statistics of the whole data set."""
+
+    mean: np.ndarray
+    span: np.ndarray
+
+    @classmethod
+    def of(cls, signals: np.ndarray) -> "Scaling":
+        flat = signals.reshape(-1, signals.shape[-1])
+        return cls(flat.mean(axis=0), flat.max(axis=0) - flat.min(axis=0))
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        return (x - self.mean) / self.span
+
+
+def windows(ep: Episodes, scaling: Scaling) -> Windows:
+    win = ep.windows()
+    win.X = scaling(win.X)
+    return win
+
+
+@dataclass
+class Split:
+    train: Windows
+    val: Windows
+    test: Windows
+
+
+def split(win: Windows, P: StudyParams) -> Split:
+    """By experiment, in order: the first ``split[0]`` train, the next validate, the last test."""
+    a, b, _ = P.split
+    e = np.arange(P.n_experiments)
+    return Split(win.in_groups(e[:a]), win.in_groups(e[a:a + b]), win.in_groups(e[a + b:]))
+
+
+def describe_plant(plant: FinPlant) -> str:
+    p = plant.params
+    rows = [("fin span × chord", f"{p.span * 100:.0f} cm × {(p.spar_chord + p.n_plates * p.plate_chord) * 100:.1f} cm"),
+            ("plates (chordwise) × mass", f"{p.n_plates} × {p.plate_mass * 1e3:.1f} g, spar {p.spar_mass * 1e3:.0f} g"),
+            ("hinge spring / damper", f"{p.stiffness:g} N·m/rad (×{p.stiffness_taper} a hinge), {p.damping:g} N·m·s/rad"),
+            ("water", f"ρ = {p.rho:g} kg/m³, C_d = {p.cd}, C_f = {p.cf}, {p.n_strips} strips a link"),
+            ("inflow disturbance", f"±{p.inflow_amp} m/s × {p.inflow_modes} modes ≤ {p.inflow_fmax} Hz (x and z)"),
+            ("sensor", f"{p.fs:g} Hz; noise {p.noise_force} N / {p.noise_torque} N·m + tone {p.vib_band[0]:g}-{p.vib_band[1]:g} Hz"),
+            ("physics step", f"{p.dt * 1e3:.3f} ms ({p.substeps} steps a sample)")]
+    return markdown_table(("part", "value"), rows)

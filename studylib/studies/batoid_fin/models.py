@@ -1,0 +1,210 @@
+"""Study 02's networks (section IV.B-C): the MLP and the LSTM, their ``n_seeds`` trainings and the
+layer sweep of Fig. 4 as one batch of jobs on ``studylib.parallel``, the counted training cost
+(epochs × one epoch's measured cost, multiply-adds a window), and what of it goes to metrics and
+what to timings."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from functools import partial
+
+import numpy as np
+import torch
+
+from ... import metrics, parallel
+from ...dataset import Windows
+from ...learners import LSTMRegressor, MLPRegressor
+from ...params import StudyParams
+from ...trainer import TrainConfig
+from .data import Split
+
+PAPER_MLP_PARAMETERS = 47_901
+PARTS = ("train", "val", "test")
+WALL_CLOCK = ("train_s", "s_per_epoch", "epoch_cost_s")  # wall-clock keys: timings, not metrics
+
+
+def train_config(P: StudyParams, epochs: int, desc: str, seed: int | None = None) -> TrainConfig:
+    return TrainConfig(epochs=epochs, batch_size=P.batch_size, lr=P.lr, patience=P.patience,
+                       seed=P.seed if seed is None else seed, progress=P.progress, desc=desc)
+
+
+def training_seeds(P: StudyParams) -> tuple[int, ...]:
+    """The seeds of each compared model (``n_seeds`` of them, the first ``P.seed``)."""
+    return tuple(P.seed + k for k in range(P.n_seeds))
+
+
+def sweep_training_seeds(P: StudyParams) -> tuple[int, ...]:
+    """The seeds of each layer-sweep cell (``sweep_seeds`` of them, the first ``P.seed``)."""
+    return tuple(P.seed + k for k in range(P.sweep_seeds))
+
+
+def make_model(kind: str, layers: int, P: StudyParams, epochs: int, seed: int | None = None, seeds=None):
+    """The paper's MLP (flattened window, ReLU) or LSTM, MAE loss, with eq. 3 inputs (no re-scaling).
+
+    ``seed`` (default ``P.seed``) fixes the initial weights and the shuffling; an MLP given
+    ``seeds`` trains those seeds together (one seed-batched network, each seed as its own fit).
+    ω (±250 deg/s) is z-scored for training and predictions mapped back (``scale_y``): the paper
+    does not say how its label was scaled; an unscaled one leaves both nets far from it after
+    tens of epochs at Adam's default rate."""
+    seed = P.seed if seed is None else seed
+    cfg = train_config(P, epochs, f"{kind} {layers} layers", seed)
+    if kind == "MLP":
+        return MLPRegressor(hidden=(P.hidden,) * layers, activation="relu", scale_X=False, scale_y=True, loss="mae",
+                            config=cfg, seed=seed, seeds=None if seeds is None else tuple(seeds))
+    if kind == "LSTM":
+        if seeds is not None:
+            raise ValueError("an LSTM trains one seed at a time")
+        return LSTMRegressor(hidden=P.hidden, num_layers=layers, loss="mae", scale_X=False, scale_y=True, config=cfg,
+                             seed=seed)
+    raise ValueError(f"unknown model kind {kind!r}")
+
+
+def inputs(kind: str, win: Windows) -> np.ndarray:
+    return win.flat() if kind == "MLP" else win.X
+
+
+def fit(kind: str, layers: int, s: Split, P: StudyParams, epochs: int | None = None, seeds=None) -> dict:
+    """Train one configuration for each of ``seeds`` (default ``(P.seed,)``): MLP seeds together in
+    one seed-batched network, LSTM seeds one after another.
+
+    Returns ``{"summary", "pred"}``: the summary holds per-seed lists (accuracy, eq. 9, on
+    train/val/test; epochs run; best epoch; 1 where early stopping ended the training, 0 where the
+    epoch cap did) and the job's wall time; ``pred[part]`` is (seeds, windows)."""
+    torch.set_num_threads(1)
+    seeds = tuple(int(x) for x in (seeds if seeds is not None else (P.seed,)))
+    epochs = epochs or P.epochs
+    X = {part: inputs(kind, getattr(s, part)) for part in PARTS}
+    t0 = time.perf_counter()
+    if kind == "MLP":
+        model = make_model(kind, layers, P, epochs, seeds=seeds)
+        model.fit(X["train"], s.train.y, X["val"], s.val.y)
+        hists = list(model.histories_)
+        n_par = model.for_seed(seeds[0]).n_parameters
+        pred = {part: model.predict_all(X[part]).reshape(len(seeds), -1) for part in PARTS}
+    else:
+        hists, per = [], []
+        for seed in seeds:
+            model = make_model(kind, layers, P, epochs, seed=seed)
+            model.fit(X["train"], s.train.y, X["val"], s.val.y)
+            hists.append(model.history_)
+            per.append({part: np.asarray(model.predict(X[part]), float).ravel() for part in PARTS})
+        n_par = model.n_parameters
+        pred = {part: np.stack([p[part] for p in per]) for part in PARTS}
+    wall = time.perf_counter() - t0
+    out = {"kind": kind, "layers": layers, "n_parameters": n_par, "seeds": list(seeds),
+           "epochs_run": [h.epochs_run for h in hists], "best_epoch": [h.best_epoch for h in hists],
+           "stopped_early": [int(h.stopped_early) for h in hists],
+           "train_s": [wall], "s_per_epoch": [wall / max(1, sum(h.epochs_run for h in hists) if kind == "LSTM"
+                                                       else max(h.epochs_run for h in hists))]}
+    for part in PARTS:
+        out[f"{part}_acc"] = [metrics.accuracy(p, getattr(s, part).y) for p in pred[part]]
+    return {"summary": out, "pred": pred}
+
+
+def merge_fits(fits: list[dict]) -> dict:
+    """One configuration's fits (e.g. an LSTM's seeds trained as separate jobs) as one: per-seed
+    lists and wall times concatenated in order, predictions stacked."""
+    first = fits[0]["summary"]
+    out = {k: (sum((f["summary"][k] for f in fits), []) if isinstance(v, list) else v) for k, v in first.items()}
+    pred = {part: np.concatenate([f["pred"][part] for f in fits]) for part in fits[0]["pred"]}
+    return {"summary": out, "pred": pred}
+
+
+@dataclass(frozen=True)
+class Job:
+    """One training job: ``role`` is "mlp", "lstm", "mlp_raw" (the compared models) or "sweep"."""
+
+    role: str
+    kind: str
+    layers: int
+    data: str          # "filtered" or "raw"
+    seeds: tuple
+    epochs: int
+
+
+def jobs(P: StudyParams) -> list[Job]:
+    """Every training of the study, longest first so two workers finish together: the LSTM's seeds
+    one job each, then the sweep's LSTM cells (deepest first, one job a seed), then the MLPs
+    (seeds batched in one job)."""
+    seeds, sweep = training_seeds(P), sweep_training_seeds(P)
+    out = [Job("lstm", "LSTM", P.lstm_layers, "filtered", (k,), P.epochs) for k in seeds]
+    out += [Job("sweep", "LSTM", n, "filtered", (k,), P.sweep_epochs) for n in sorted(P.sweep_lstm, reverse=True)
+            for k in sweep]
+    out += [Job("mlp", "MLP", P.mlp_layers, "filtered", seeds, P.epochs),
+            Job("mlp_raw", "MLP", P.mlp_layers, "raw", seeds, P.epochs)]
+    out += [Job("sweep", "MLP", n, "filtered", sweep, P.sweep_epochs) for n in sorted(P.sweep_mlp, reverse=True)]
+    return out
+
+
+def _run_job(job: Job, splits: dict, P: StudyParams) -> dict:
+    q = P if job.role != "sweep" else P.replace(progress=False)
+    out = fit(job.kind, job.layers, splits[job.data], q, epochs=job.epochs, seeds=job.seeds)
+    if job.role == "sweep":
+        out["pred"] = {}  # the sweep's cells need only their accuracies
+    return out
+
+
+def train_all(splits: dict, P: StudyParams) -> dict:
+    """All trainings of :func:`jobs` in one ``studylib.parallel.map`` call: {"mlp", "lstm",
+    "mlp_raw"} → {"summary", "pred"} (the compared models, on the filtered data but "mlp_raw"),
+    and "sweep" → the Fig. 4 cells' summaries, MLP then LSTM, by layers."""
+    todo = jobs(P)
+    done = parallel.map(partial(_run_job, splits=splits, P=P), todo, desc="trainings")
+    groups: dict = {}
+    for job, out in zip(todo, done):
+        groups.setdefault((job.role, job.kind, job.layers), []).append((job.seeds, out))
+    merged = {key: merge_fits([o for _, o in sorted(v, key=lambda t: t[0])]) for key, v in groups.items()}
+    res = {role: merged[(role, kind, layers)] for role, kind, layers in
+           (("mlp", "MLP", P.mlp_layers), ("lstm", "LSTM", P.lstm_layers), ("mlp_raw", "MLP", P.mlp_layers))}
+    grids = (("MLP", P.sweep_mlp), ("LSTM", P.sweep_lstm))
+    res["sweep"] = [merged[("sweep", kind, n)]["summary"] for kind, grid in grids for n in sorted(grid)]
+    return res
+
+
+def epoch_costs(s: Split, P: StudyParams, repeats: int = 3) -> dict:
+    """Seconds one training epoch of the chosen MLP and of the LSTM takes, measured here, in this
+    process, in turns (MLP, LSTM, MLP, ...), the minimum over ``repeats``: a one-epoch fit of each
+    on the training set with its validation pass (the build and the label scaling add a little
+    to both). The cost side of the speed claim; the epochs come from the trainings themselves."""
+    torch.set_num_threads(1)
+    q = P.replace(progress=False)
+    best = {"MLP": float("inf"), "LSTM": float("inf")}
+    for _ in range(repeats):
+        for kind, layers in (("MLP", P.mlp_layers), ("LSTM", P.lstm_layers)):
+            model = make_model(kind, layers, q, epochs=1)
+            t0 = time.perf_counter()
+            model.fit(inputs(kind, s.train), s.train.y, inputs(kind, s.val), s.val.y)
+            best[kind] = min(best[kind], time.perf_counter() - t0)
+    return best
+
+
+def multiply_adds(kind: str, layers: int, P: StudyParams, n_channels: int = 6) -> int:
+    """Multiply-adds of one forward pass of one window: the work per sample, counted."""
+    h = P.hidden
+    if kind == "MLP":
+        sizes = [P.flap_samples * n_channels] + [h] * layers + [1]
+        return sum(a * b for a, b in zip(sizes, sizes[1:]))
+    per_step = sum(4 * h * ((n_channels if k == 0 else h) + h) for k in range(layers))
+    return P.flap_samples * per_step + h
+
+
+def numbers(obj):
+    """``obj`` without its strings and wall-clock figures (results.json's metrics hold only
+    numbers a rerun reproduces); the sweep's list becomes a dict keyed ``<kind>_<layers>``."""
+    if isinstance(obj, dict):
+        return {k: numbers(v) for k, v in obj.items() if not isinstance(v, str) and k not in WALL_CLOCK}
+    if isinstance(obj, list) and obj and isinstance(obj[0], dict) and "kind" in obj[0]:
+        return {f"{r['kind']}_{r['layers']}": numbers(r) for r in obj}
+    return obj
+
+
+def wall_clock(res: dict) -> dict:
+    """The wall-clock figures of ``res``, for timings: each training job's ``train_s`` and
+    ``s_per_epoch`` (lists, one a job), and the measured one-epoch costs ``epoch_cost_s``."""
+    fits = {k: v for k, v in res.items() if isinstance(v, dict) and "train_s" in v}
+    fits.update({f"sweep_{r['kind']}_{r['layers']}": r for r in res.get("sweep", [])})
+    out = {name: {k: fit[k] for k in ("train_s", "s_per_epoch")} for name, fit in fits.items()}
+    if "epoch_cost_s" in res:
+        out["epoch_cost_s"] = dict(res["epoch_cost_s"])
+    return out
