@@ -186,3 +186,14 @@ def test_the_cycle_finder_finds_the_old_loop():
                                              ("cli", {"parallel", "runner", "studies", "params"})])
 def test_the_import_reader(module, expected):
     assert expected <= GRAPH[module]
+
+
+def test_study_modules_keep_their_imports_at_the_top():
+    """Issue 18: a study's modules import at the top, where a reader sees what each one uses (no
+    import inside a function). The registry (studies/__init__.py) loads the studies on first use,
+    since each study imports its ``Study`` record from it."""
+    for f in sorted(set((PACKAGE / "studies").rglob("*.py")) - {PACKAGE / "studies" / "__init__.py"}):
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                inner = [n for n in ast.walk(node) if isinstance(n, (ast.Import, ast.ImportFrom))]
+                assert not inner, f"{f.relative_to(PACKAGE)}: {node.name} imports inside (line {inner[0].lineno})"
