@@ -343,3 +343,44 @@ def test_contrast_rows():
     assert len(header) == 1 + len(hw.CONTRAST) + 2 and header[1] == "test RMSE q (N·m)"
     assert rows[0] == ("at arrival (paper)", 0.1, 0.2, 0.1 * 3, 0.001, 0.999)
     assert rows[1] == ("during motion", 1.0, 2.0, 3.0, 0.5, 0.4)
+
+
+def test_effort_decompositions_at_arrival_and_in_motion():
+    ds = _ds()
+    d = hw.effort_decompositions(ds, _Plant)
+    assert d == {"arrival": hw.effort_decomposition(hw.arrival(ds), _Plant),
+                 "motion": hw.effort_decomposition(hw.motion(ds), _Plant)}
+
+
+def test_learners_are_table2s_rows():
+    assert hw.LEARNERS == tuple(hw.PAPER_TABLE2) == tuple(hw.FITS)
+
+
+# -- the notebook: every figure from a function named after its file --------------------------------
+def _shown(notebook: str, module: str) -> list[tuple[str, str]]:
+    """(function, file name) of each ``run.show(<module>.<function>(...), "<name>")`` of a notebook."""
+    import json
+    import re
+
+    from studylib.paths import notebooks_dir
+
+    cells = json.loads((notebooks_dir() / notebook).read_text())["cells"]
+    text = "\n".join("".join(c["source"]) for c in cells if c["cell_type"] == "code")
+    return re.findall(rf"run\.show\({module}\.(\w+)\(.*?\),\s*\"(\w+)\"\)", text, flags=re.S)
+
+
+def test_plot_functions_are_named_after_their_files():
+    shown = _shown("04_haptic_wrist.ipynb", "hw")
+    assert {name for _, name in shown} == {"data", "fig1_fig2", "fig3", "fig4", "fig_s1", "fig_s2", "fig_s3"}
+    for function, name in shown:
+        assert function == f"plot_{name}", (function, name)
+        assert callable(getattr(hw, function))
+
+
+def test_plot_fig1_fig2_draws_one_network_a_feature_set(P):
+    import matplotlib.pyplot as plt
+
+    fig = hw.plot_fig1_fig2(P)
+    assert len(fig.axes) == len(hw.FEATURES)
+    assert [ax.get_title() for ax in fig.axes] == [f"features {k}" for k in hw.FEATURES]
+    plt.close(fig)

@@ -1,0 +1,90 @@
+"""Study 04's data (report §IV.A): the Gaussian joint targets, the simulated log of the wrist and
+its arrival and motion samples, the paper's normalisation (eq. 3) and split, the JSON log, the
+plant's description, and the random streams of the study's other draws."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ...cache import Cache
+from ...params import StudyParams
+from ...plants import Dataset
+from ...plants.wrist import WristPlant
+from ...results import markdown_table
+from ...trainer import split_indices
+from ...trajectories import gaussian_targets
+
+NAME = "04_haptic_wrist"
+
+# Feature sets of Table I: the paper's column names and the Dataset arrays they stack.
+FEATURES = {"q,dq": ("q", "qd"), "q": ("q",), "dq": ("qd",)}
+# Our contrast (Table S1): the same network with the acceleration added, as eq. 1 needs in motion.
+CONTRAST = {"q": ("q",), "q,dq": ("q", "qd"), "q,dq,ddq": ("q", "qd", "qdd")}
+
+
+def make_targets(P: StudyParams, plant: WristPlant) -> np.ndarray:
+    """The paper's desired positions: zero-mean Gaussians scaled by each joint's limits."""
+    limits = np.asarray(plant.params.limits)
+    return gaussian_targets(P.n_targets, -limits, limits,
+                            sigma_fraction=P.sigma_fraction, rng=np.random.default_rng(P.seed))
+
+
+def make_dataset(P: StudyParams, plant: WristPlant | None = None) -> Dataset:
+    """Drive the wrist to each target and log the states (cached under ``data/``)."""
+    plant = plant or WristPlant()
+    key = {"plant": asdict(plant.params), "n_targets": P.n_targets,
+           "sigma_fraction": P.sigma_fraction, "seed": P.seed}
+    cache = Cache(P.data_dir or None)
+    return cache.dataset(f"{NAME}/wrist", key,
+                         lambda: plant.dataset(make_targets(P, plant), seed=P.seed, progress=P.progress),
+                         code=(WristPlant, gaussian_targets))  # the key follows their source files
+
+
+def arrival(ds: Dataset) -> Dataset:
+    """The paper's samples: one joint state per target, logged when the robot got there."""
+    return ds.select(ds.extras["phase"] == 0)
+
+
+def motion(ds: Dataset) -> Dataset:
+    """Our contrast: one joint state per move, logged at a random instant while moving."""
+    return ds.select(ds.extras["phase"] == 1)
+
+
+def zscore(X: np.ndarray) -> np.ndarray:
+    """The paper's eq. 3 over the whole input set (it normalised before splitting)."""
+    sd = X.std(axis=0)
+    return (X - X.mean(axis=0)) / np.where(sd > 0, sd, 1.0)
+
+
+@dataclass
+class Split:
+    train: np.ndarray
+    val: np.ndarray
+    test: np.ndarray
+
+
+def split(n: int, P: StudyParams) -> Split:
+    return Split(*split_indices(n, tuple(P.split), seed=P.seed))
+
+
+def save_json_log(ds: Dataset, P: StudyParams):
+    """The data set as a JSON log like the report's ``ID-data.json`` (next to the cache)."""
+    folder = Cache(P.data_dir or None).root / NAME
+    folder.mkdir(parents=True, exist_ok=True)
+    return ds.to_json(folder / f"ID-data_{P.n_targets}_seed{P.seed}.json")
+
+
+def describe_plant(plant: WristPlant) -> str:
+    """A Markdown table of the wrist's joints (limits, friction) for the notebook."""
+    p = plant.params
+    rows = [(f"joint {i + 1}", f"{np.degrees(lo):.0f}° … {np.degrees(hi):.0f}°", f"{b:.3g}", f"{fc:.3g}")
+            for i, (lo, hi, b, fc) in enumerate(zip(-np.asarray(p.limits), p.limits, p.b, p.fc))]
+    return markdown_table(("joint", "limits", "viscous b (N·m·s/rad)", "Coulomb Fc (N·m)"), rows)
+
+
+def _stream(P: StudyParams, *key: int) -> np.random.Generator:
+    """A random stream of its own for each use (the targets take ``default_rng(seed)`` itself: an
+    effort noise drawn from that same stream would equal the targets, i.e. be a function of q)."""
+    return np.random.default_rng(np.random.SeedSequence(P.seed, spawn_key=(4,) + key))
