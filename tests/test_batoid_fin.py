@@ -366,3 +366,80 @@ def test_the_study_is_a_package_with_every_import_at_the_top():
                 inner = [n for n in ast.walk(node) if isinstance(n, (ast.Import, ast.ImportFrom))]
                 assert not inner, f"{f.name}: {node.name} imports inside"
     assert all(hasattr(bf, name) for name in bf.__all__)
+
+
+# -- what the notebook computed by hand, now here ------------------------------------------------
+def _episodes(e=4, flaps=5, w=29, seed=0):
+    rng = np.random.default_rng(seed)
+    n = flaps * w
+    t = np.arange(n) / 120.0
+    bin_hz = 120.0 / n  # whole periods of each sequence only: no leakage across the cut-off
+    clean = np.sin(2 * np.pi * 2 * bin_hz * t)[None, :, None] * rng.uniform(1, 2, (e, 1, 6))  # ~1.7 Hz
+    raw = clean + 0.3 * np.sin(2 * np.pi * round(45 / bin_hz) * bin_hz * t)[None, :, None]     # plus a ~45 Hz tone
+    return bf.Episodes(raw, t, rng.uniform(60, 120, (e, flaps)), rng.normal(size=(e, flaps)), np.arange(e) // 1,
+                       extras={"ft_clean": clean})
+
+
+def test_data_results_hold_the_caps_and_the_band_shares(P):
+    ep_raw = _episodes(e=5)
+    res = bf.data_results(ep_raw, P)
+    assert (res["epochs"], res["sweep_epochs"], res["cutoff_hz"]) == (P.epochs, P.sweep_epochs, P.cutoff_hz)
+    assert res["clean_band_share"] < 1e-12 and res["raw_band_share"] > 0.01
+    assert res["raw_band_share"] == float(bf.band_share(ep_raw.signals, P.cutoff_hz).mean())
+    lp = bf.lowpass(ep_raw, P)  # the filter removes the tone, keeps the fin's own signal
+    np.testing.assert_allclose(lp.signals, ep_raw.extras["ft_clean"], atol=1e-9)
+
+
+def test_scaled_splits_scale_each_data_set_by_its_own_statistics(P):
+    ep_raw = _episodes(e=5)
+    ep = bf.lowpass(ep_raw, P)
+    scaling, splits = bf.scaled_splits(ep, ep_raw, P)
+    np.testing.assert_array_equal(scaling.span, bf.Scaling.of(ep.signals).span)
+    for key, data in (("filtered", ep), ("raw", ep_raw)):
+        s, own = splits[key], bf.Scaling.of(data.signals)
+        whole = np.concatenate([s.train.X, s.val.X, s.test.X]).reshape(-1, 6)
+        np.testing.assert_allclose(whole, own(data.signals).reshape(-1, 6))
+        assert (set(s.train.groups), set(s.val.groups), set(s.test.groups)) == ({0, 1, 2}, {3}, {4})
+    test_ep = bf.episodes_in(ep, splits["filtered"].test)
+    assert len(test_ep) == 1 and np.array_equal(test_ep.commands, ep.commands[4:])
+
+
+def test_summaries_keep_the_models_and_check_the_papers_parameter_count(P):
+    fits = {k: {"summary": {"kind": k, "n_parameters": 47_901}, "pred": {}} for k in ("mlp", "lstm", "mlp_raw")}
+    fits["sweep"] = [{"kind": "MLP", "layers": 1}]
+    paper_size = P.replace(hidden=100, mlp_layers=4, flap_samples=29)
+    out = bf.summaries(fits, paper_size)
+    assert list(out) == ["mlp", "lstm", "mlp_raw", "sweep"] and out["sweep"] is fits["sweep"]
+    fits["mlp"]["summary"]["n_parameters"] = 47_900
+    with pytest.raises(AssertionError, match="47,901"):
+        bf.summaries(fits, paper_size)
+    assert bf.summaries(fits, paper_size.replace(hidden=64))["mlp"]["n_parameters"] == 47_900  # another size
+    assert bf.counted_work(paper_size) == {"MLP": bf.multiply_adds("MLP", 4, paper_size),
+                                           "LSTM": bf.multiply_adds("LSTM", paper_size.lstm_layers, paper_size)}
+
+
+def test_validation_replays_send_each_group_its_commands_and_low_pass_them(P, monkeypatch):
+    from studylib.studies.batoid_fin import evaluation
+
+    T = bf.flap_period(P)
+    test_ep = _episodes(e=2, flaps=P.n_flaps)
+    theta = bf.command_sequences(2, P.n_flaps, np.random.default_rng(5))
+    first = bf.position_errors(theta, bf.angular_velocity(theta, T) + 1.0, T)  # the first seed's positions
+    sent = {}
+    n = P.n_flaps * P.flap_samples
+    tone = np.sin(2 * np.pi * round(50 * n / 120) * np.arange(n) / n)[:, None] * np.ones(6)  # ~50 Hz, whole periods
+
+    def fake_runs(plant, Q, vg1_cmd, vg2_theta, vg1_true_theta):
+        sent.update(vg1=vg1_cmd, vg2=vg2_theta, floor=vg1_true_theta)
+        return {k: np.stack([tone + 1.0] * n) for k, n in (("vg1", 2), ("vg2_test1", 2), ("vg2_test2", 2),
+                                                            ("vg1_floor", 2))}
+
+    monkeypatch.setattr(evaluation, "validation_runs", fake_runs)
+    filt = bf.validation_replays(bf.FinPlant(), P, first, test_ep)
+    np.testing.assert_array_equal(sent["vg1"][0], first["theta_after"][:1])
+    np.testing.assert_allclose(sent["vg1"][1], bf.angular_velocity(first["theta_after"][:1], T))
+    assert sent["vg2"].shape == (1, P.n_flaps) and sent["vg2"][0, -1] == bf.REST
+    np.testing.assert_array_equal(sent["floor"], test_ep.commands[:1])
+    assert set(filt) == {"vg1", "vg2_test1", "vg2_test2", "vg1_floor"}
+    np.testing.assert_allclose(filt["vg1"], 1.0, atol=1e-9)  # the 50 Hz tone is above the cut-off
+    assert bf.lowpass_runs({"x": np.stack([tone])}, P)["x"] == pytest.approx(0.0, abs=1e-9)

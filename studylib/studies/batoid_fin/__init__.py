@@ -28,15 +28,16 @@ from ...plants.fin import CHANNELS, UNITS, FinParams, FinPlant
 from ...signals import fft_lowpass
 from .. import Study
 from .claims import (ACC_FLOOR, CLAIMS, CUT_FACTOR, FILTER_GAIN, KNEE, PAPER, SHARE_MAX, TOL_PP, claims)
-from .data import (LOWER, NAME, REST, UPPER, Scaling, Split, angular_velocity, band_share, command_sequences,
-                   describe_plant, flap_period, lowpass, make_episodes, split, windows)
+from .data import (FS, LOWER, NAME, REST, UPPER, Scaling, Split, angular_velocity, band_share, band_shares,
+                   command_sequences, data_results, describe_plant, episodes_in, flap_period, lowpass, make_episodes,
+                   scaled_splits, split, windows)
 from .evaluation import (ANGLE_LIMITS, GROUPS, POSITION_KEYS, dtw_error, dtw_errors, end_node_correction, integrate,
-                         position_errors, position_summary, replay_commands, summarise_groups, validation_errors,
-                         validation_runs)
+                         lowpass_runs, position_errors, position_summary, replay_commands, summarise_groups,
+                         validation_errors, validation_replays, validation_runs)
 from .figures import accuracy_rows, dtw_rows, plot_fig3, plot_fig4, plot_fig5, plot_fig6, plot_fig7, plot_fig8
-from .models import (PAPER_MLP_PARAMETERS, PARTS, WALL_CLOCK, Job, epoch_costs, fit, inputs, jobs, make_model,
-                     merge_fits, multiply_adds, numbers, sweep_training_seeds, train_all, train_config, training_seeds,
-                     wall_clock)
+from .models import (PAPER_MLP_PARAMETERS, PARTS, WALL_CLOCK, Job, counted_work, epoch_costs, fit, inputs, jobs,
+                     make_model, merge_fits, multiply_adds, numbers, summaries, sweep_training_seeds, train_all,
+                     train_config, training_seeds, wall_clock)
 
 
 @dataclass(frozen=True)
@@ -96,13 +97,13 @@ STUDY = Study(
 __all__ = [  # what the notebook and the tests use
     "NAME", "STUDY", "Params", "PROFILES", "CLAIMS", "claims", "PAPER", "PAPER_MLP_PARAMETERS",
     "ACC_FLOOR", "TOL_PP", "KNEE", "FILTER_GAIN", "CUT_FACTOR", "SHARE_MAX",
-    "REST", "LOWER", "UPPER", "ANGLE_LIMITS", "CHANNELS", "UNITS", "PARTS", "GROUPS", "POSITION_KEYS", "WALL_CLOCK",
+    "REST", "LOWER", "UPPER", "FS", "ANGLE_LIMITS", "CHANNELS", "UNITS", "PARTS", "GROUPS", "POSITION_KEYS", "WALL_CLOCK",
     "Episodes", "Windows", "FinParams", "FinPlant", "Scaling", "Split", "Job", "ParameterError", "fft_lowpass",
-    "flap_period", "command_sequences", "angular_velocity", "make_episodes", "lowpass", "band_share", "windows",
-    "split", "describe_plant",
+    "flap_period", "command_sequences", "angular_velocity", "make_episodes", "lowpass", "band_share", "band_shares",
+    "data_results", "windows", "split", "scaled_splits", "episodes_in", "describe_plant",
     "train_config", "training_seeds", "sweep_training_seeds", "make_model", "inputs", "fit", "merge_fits", "jobs",
-    "train_all", "epoch_costs", "multiply_adds", "numbers", "wall_clock",
+    "train_all", "summaries", "epoch_costs", "multiply_adds", "counted_work", "numbers", "wall_clock",
     "integrate", "end_node_correction", "position_errors", "position_summary", "replay_commands", "validation_runs",
-    "dtw_error", "dtw_errors", "validation_errors", "summarise_groups",
+    "lowpass_runs", "validation_replays", "dtw_error", "dtw_errors", "validation_errors", "summarise_groups",
     "accuracy_rows", "dtw_rows", "plot_fig3", "plot_fig4", "plot_fig5", "plot_fig6", "plot_fig7", "plot_fig8",
 ]

@@ -95,6 +95,20 @@ def band_share(signals: np.ndarray, cutoff_hz: float, fs: float = FS) -> np.ndar
     return spec[:, f > cutoff_hz].sum(axis=(0, 1)) / spec.sum(axis=(0, 1))
 
 
+def band_shares(ep_raw: Episodes, P: StudyParams) -> dict:
+    """The power above ``cutoff_hz`` (means over channels) of the noise-free F/T
+    ("clean_band_share") and of the recorded one ("raw_band_share"): how much the filter takes
+    of the fin's own signal, and how much of what the sensor logs."""
+    return {"clean_band_share": float(band_share(ep_raw.extras["ft_clean"], P.cutoff_hz).mean()),
+            "raw_band_share": float(band_share(ep_raw.signals, P.cutoff_hz).mean())}
+
+
+def data_results(ep_raw: Episodes, P: StudyParams) -> dict:
+    """The first results the claims read: the epoch caps (a training that reached its cap was not
+    ended by early stopping), the cut-off and :func:`band_shares`."""
+    return {"epochs": P.epochs, "sweep_epochs": P.sweep_epochs, "cutoff_hz": P.cutoff_hz, **band_shares(ep_raw, P)}
+
+
 @dataclass
 class Scaling:
     """Eq. 3 per channel: (x − mean) / (max − min), statistics of the whole data set."""
@@ -129,6 +143,21 @@ def split(win: Windows, P: StudyParams) -> Split:
     a, b, _ = P.split
     e = np.arange(P.n_experiments)
     return Split(win.in_groups(e[:a]), win.in_groups(e[a:a + b]), win.in_groups(e[a + b:]))
+
+
+def scaled_splits(ep: Episodes, ep_raw: Episodes, P: StudyParams) -> tuple[Scaling, dict[str, Split]]:
+    """Eq. 3 and the split of the filtered data (the study's) and of the raw data (what the filter
+    is worth), each scaled by its own data set's statistics. Returns (the filtered data's scaling,
+    {"filtered": Split, "raw": Split})."""
+    scaling = Scaling.of(ep.signals)
+    return scaling, {"filtered": split(windows(ep, scaling), P),
+                     "raw": split(windows(ep_raw, Scaling.of(ep_raw.signals)), P)}
+
+
+def episodes_in(ep: Episodes, win: Windows) -> Episodes:
+    """The sequences of the experiments ``win`` holds, in order (``episodes_in(ep, s.test)``: the
+    test sequences, whose windows are ``s.test``)."""
+    return ep.select(np.isin(ep.groups, np.unique(win.groups)))
 
 
 def describe_plant(plant: FinPlant) -> str:

@@ -9,9 +9,11 @@ from functools import partial
 import numpy as np
 
 from ... import metrics, parallel
+from ...dataset import Episodes
 from ...params import StudyParams
 from ...plants.fin import FinParams, FinPlant
-from .data import REST, angular_velocity, flap_period
+from ...signals import fft_lowpass
+from .data import FS, REST, angular_velocity, command_sequences, flap_period
 
 ANGLE_LIMITS = (60.0, 120.0)         # deg: the clip of eq. 10
 POSITION_KEYS = ("mean_before", "last_before", "mean_after", "last_after")
@@ -85,6 +87,22 @@ def validation_runs(plant: FinPlant, P: StudyParams, vg1_cmd, vg2_theta, vg1_tru
                  np.repeat(angular_velocity(th3, T), P.n_repeats, 0), P.flap_samples, 30_000 + P.seed, P.pause_s))
     ft1, ft2, ft3 = parallel.map(_replays, jobs, desc="validation runs")
     return {"vg1": ft1, "vg2_test1": ft2[0::2], "vg2_test2": ft2[1::2], "vg1_floor": ft3}
+
+
+def lowpass_runs(runs: dict, P: StudyParams, fs: float = FS) -> dict:
+    """Every replayed test of :func:`validation_runs` through the study's low-pass (as the data)."""
+    return {k: np.stack([fft_lowpass(x, P.cutoff_hz, fs) for x in v]) for k, v in runs.items()}
+
+
+def validation_replays(plant: FinPlant, P: StudyParams, first: dict, test_ep: Episodes) -> dict:
+    """Section V.E's replays, low-passed (:func:`lowpass_runs`): Group 1 replays the first MLP
+    seed's corrected angles of the first test sequence (``first``: the first seed's
+    :func:`position_errors`) and their eq. 2 speeds; Group 2 a new command sequence; the floor
+    the first test sequence's true commands (``test_ep``: the test sequences)."""
+    T = flap_period(P, plant)
+    vg1_cmd = replay_commands(first["theta_after"][:1], T)
+    vg2_theta = command_sequences(1, P.n_flaps, np.random.default_rng(P.seed + 777))
+    return lowpass_runs(validation_runs(plant, P, vg1_cmd, vg2_theta, test_ep.commands[:1]), P)
 
 
 def dtw_error(target: np.ndarray, achieved: np.ndarray, method: str, radius: int) -> float:

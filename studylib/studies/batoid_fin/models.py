@@ -162,6 +162,19 @@ def train_all(splits: dict, P: StudyParams) -> dict:
     return res
 
 
+def summaries(fits: dict, P: StudyParams) -> dict:
+    """What the claims and tables read of :func:`train_all`'s result: the compared models'
+    summaries ("mlp", "lstm", "mlp_raw") and the sweep's cells ("sweep"). At the paper's sizes
+    (29 × 6 inputs, 4 hidden layers of 100) the chosen MLP must have the paper's 47,901
+    parameters (AssertionError otherwise)."""
+    out = {k: fits[k]["summary"] for k in ("mlp", "lstm", "mlp_raw")}
+    out["sweep"] = fits["sweep"]
+    if (P.flap_samples, P.hidden, P.mlp_layers) == (29, 100, 4) and out["mlp"]["n_parameters"] != PAPER_MLP_PARAMETERS:
+        raise AssertionError(f"the paper's MLP has {PAPER_MLP_PARAMETERS:,} parameters, "
+                             f"ours {out['mlp']['n_parameters']:,}")
+    return out
+
+
 def epoch_costs(s: Split, P: StudyParams, repeats: int = 3) -> dict:
     """Seconds one training epoch of the chosen MLP and of the LSTM takes, measured here, in this
     process, in turns (MLP, LSTM, MLP, ...), the minimum over ``repeats``: a one-epoch fit of each
@@ -187,6 +200,11 @@ def multiply_adds(kind: str, layers: int, P: StudyParams, n_channels: int = 6) -
         return sum(a * b for a, b in zip(sizes, sizes[1:]))
     per_step = sum(4 * h * ((n_channels if k == 0 else h) + h) for k in range(layers))
     return P.flap_samples * per_step + h
+
+
+def counted_work(P: StudyParams) -> dict:
+    """:func:`multiply_adds` of the chosen MLP and of the compared LSTM: {"MLP": …, "LSTM": …}."""
+    return {k: multiply_adds(k, n, P) for k, n in (("MLP", P.mlp_layers), ("LSTM", P.lstm_layers))}
 
 
 def numbers(obj):
