@@ -209,9 +209,21 @@ def test_bad_parameters_rejected(P):
                       ({"split": (0.998, 0.001, 0.001)}, "split"), ({"hidden": 10**8}, "hidden"),
                       ({"epochs": 10**9}, "epochs"), ({"batch_size": 10**12}, "batch_size"),
                       ({"noise_effort_std": (0.1, float("nan"))}, "noise_effort_std"),
-                      ({"lm_hidden": 60}, "lm_hidden")]:  # 603 LM weights > 3 · 168 training residuals
+                      ({"lm_hidden": 60}, "lm_hidden"),  # 603 LM weights > 3 · 168 training residuals
+                      ({"rbf_centers": 169}, "rbf_centers"),  # more centres than the 168 training samples
+                      ({"split": ()}, "split"), ({"noise_effort_std": ()}, "noise_effort_std")]:
         with pytest.raises(ParameterError, match=f"'{name}"):
             P.replace(**bad)
+        with pytest.raises(ParameterError, match=f"'{name}"):  # as `studylib run -p` gives them
+            studies.resolve(hw.STUDY, "ci", bad)
+
+
+def test_counts_follow_the_training_set(P):
+    """rbf_centers is checked with the study's own split of n_targets (the arrival samples, one a
+    target): 168 of the ci profile's 240 are for training."""
+    assert len(hw.split(P.n_targets, P).train) == 168
+    assert P.replace(rbf_centers=168).rbf_centers == 168
+    assert P.replace(n_targets=4000, rbf_centers=2800).rbf_centers == 2800
 
 
 def test_split_check_follows_the_sample_count(P):
@@ -296,8 +308,10 @@ def test_run_baselines_keeps_our_row_and_fits_both_baselines(tiny):
     assert t2["MLP (ours)"] is mlp_row
     for label in ("LM-MLP (fitnet stand-in)", "RBF network"):
         _finite_row(t2[label])
-    # more RBF centres than training samples: capped at the training set, not an error
-    assert hw.run_baselines(ds, tiny.replace(rbf_centers=1000), mlp_row)["RBF network"]["train_rmse"] >= 0
+    # more RBF centres than this data set's training samples (the parameters' n_targets allow them):
+    # capped at the training set, not an error
+    many = tiny.replace(n_targets=2000, rbf_centers=1000)
+    assert hw.run_baselines(ds, many, mlp_row)["RBF network"]["train_rmse"] >= 0
 
 
 def test_contrast_reuses_table1_at_arrival_and_trains_in_motion(tiny):

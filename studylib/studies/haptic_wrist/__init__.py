@@ -59,7 +59,7 @@ class Params(StudyParams):
     track_amplitude: float = bounded(0, 1, lo_open=True)     # peak |q_ref| per joint / that joint's limit
     track_bandwidth: float = bounded(0, 10_000, lo_open=True)  # rad/s, PD ω: kp = M_jj(0)·ω², kd = 2·M_jj(0)·ω
     noise_counts_per_rev: int = bounded(0, 2**31 - 1)        # encoder counts per revolution (0 = ideal)
-    noise_effort_std: tuple[float, ...] = bounded(0, 100)    # N·m, effort-noise levels of the sweep
+    noise_effort_std: tuple[float, ...] = bounded(0, 100, min_length=1)  # N·m, effort-noise levels of the sweep
 
     def check(self):
         if abs(sum(self.split) - 1) > 1e-9:
@@ -73,6 +73,9 @@ class Params(StudyParams):
         if 3 * sizes[0] < weights:
             raise ParameterError(f"parameter 'lm_hidden' = {self.lm_hidden} gives the LM-trained MLP {weights} "
                                  f"weights, more than the {3 * sizes[0]} residuals of {sizes[0]} training "
+                                 f"samples (n_targets = {self.n_targets}, split {self.split})")
+        if self.rbf_centers > sizes[0]:  # k-means picks the centres among the training samples
+            raise ParameterError(f"parameter 'rbf_centers' = {self.rbf_centers} exceeds the {sizes[0]} training "
                                  f"samples (n_targets = {self.n_targets}, split {self.split})")
 
 
