@@ -94,6 +94,69 @@ def test_params_reject_bad_values(P):
         P.replace(sweep_mlp=(4, 1))
 
 
+def test_every_parameter_is_validated():
+    """Issue 18: each of study 02's own parameters declares its bounds (the base's folders, profile,
+    seed and progress are StudyParams')."""
+    from dataclasses import fields
+
+    from studylib.params import StudyParams
+
+    base = {f.name for f in fields(StudyParams)}
+    own = [f for f in fields(bf.Params) if f.name not in base]
+    assert len(own) == 21
+    assert [f.name for f in own if "bounds" not in f.metadata and "choices" not in f.metadata] == []
+
+
+def test_sequence_parameters_may_not_be_empty(P):
+    for name in ("sweep_mlp", "sweep_lstm"):
+        for bad in ((), (2,)):
+            with pytest.raises(ParameterError, match=f"'{name}' must have at least 2 values"):
+                P.replace(**{name: bad})
+    with pytest.raises(ParameterError, match="'split' must have 3 values"):
+        P.replace(split=())
+
+
+def test_counts_the_data_cannot_give_are_refused_with_the_studys_arithmetic(P):
+    # the training set's windows, counted as the study cuts them
+    ep = bf.Episodes(np.zeros((10, 11 * 29, 6)), np.arange(11 * 29), np.zeros((10, 11)), np.ones((10, 11)),
+                     np.repeat(np.arange(5), 2))
+    s = bf.split(bf.windows(ep, bf.Scaling(np.zeros(6), np.ones(6))), P)
+    counts = bf.window_counts(P)
+    assert counts == {"train": len(s.train), "val": len(s.val), "test": len(s.test)} == {"train": 66, "val": 22,
+                                                                                            "test": 22}
+    assert P.replace(batch_size=66).batch_size == 66
+    with pytest.raises(ParameterError, match="'batch_size' = 67 asks for more windows than the training set holds: 66"):
+        P.replace(batch_size=67)
+    # a cut-off below one FFT bin of a sequence (what lowpass filters) keeps only the mean
+    lowest = bf.frequency_resolution(P)
+    assert lowest == pytest.approx(np.fft.rfftfreq(11 * 29, 1 / 120.0)[1])
+    assert P.replace(cutoff_hz=lowest).cutoff_hz == lowest
+    with pytest.raises(ParameterError, match="'cutoff_hz' = 0.3 Hz is below the lowest frequency"):
+        P.replace(cutoff_hz=0.3)
+    # the training seeds are seed, seed + 1, ...: the last must stay a valid seed
+    top = 2**32 - 1
+    assert P.replace(seed=top - 1).seed == top - 1  # n_seeds = 2: seeds top - 1, top
+    with pytest.raises(ParameterError, match="'seed' \\+ n_seeds - 1 must stay below 2\\*\\*32"):
+        P.replace(seed=top)
+    with pytest.raises(ParameterError, match="'seed' \\+ sweep_seeds - 1"):
+        P.replace(seed=top - 1, sweep_seeds=3)
+
+
+@pytest.mark.parametrize("name, value, message", [
+    ("sweep_lstm", "()", "'sweep_lstm' must have at least 2 values"),
+    ("batch_size", "1000", "'batch_size' = 1000 asks for more windows"),
+    ("cutoff_hz", "0.1", "'cutoff_hz' = 0.1 Hz is below"),
+    ("seed", str(2**32 - 1), "'seed' + n_seeds - 1"),
+])
+def test_bad_values_exit_2_before_anything_runs(name, value, message, tmp_path, capsys):
+    from studylib import cli
+
+    code = cli.main(["run", bf.NAME, "--profile", "ci", "--out", str(tmp_path / "out"), "--data-dir",
+                     str(tmp_path / "data"), "-p", name, value])
+    assert code == 2 and message in capsys.readouterr().err
+    assert not any(tmp_path.iterdir()), "nothing may be written"
+
+
 def _tiny_split(n=60, seed=0):
     rng = np.random.default_rng(seed)
     win = bf.Windows(rng.normal(size=(n, 29, 6)), rng.normal(size=n) + 5, np.repeat([0, 1, 2], n // 3),

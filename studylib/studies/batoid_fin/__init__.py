@@ -29,8 +29,8 @@ from ...signals import fft_lowpass
 from .. import Study
 from .claims import (ACC_FLOOR, CLAIMS, CUT_FACTOR, FILTER_GAIN, KNEE, PAPER, SHARE_MAX, TOL_PP, claims)
 from .data import (FS, LOWER, NAME, REST, UPPER, Scaling, Split, angular_velocity, band_share, band_shares,
-                   command_sequences, data_results, describe_plant, episodes_in, flap_period, lowpass, make_episodes,
-                   scaled_splits, split, windows)
+                   command_sequences, data_results, describe_plant, episodes_in, flap_period, frequency_resolution,
+                   lowpass, make_episodes, scaled_splits, split, window_counts, windows)
 from .evaluation import (ANGLE_LIMITS, GROUPS, POSITION_KEYS, dtw_error, dtw_errors, end_node_correction, integrate,
                          lowpass_runs, position_errors, position_summary, replay_commands, summarise_groups,
                          validation_errors, validation_replays, validation_runs)
@@ -56,8 +56,8 @@ class Params(StudyParams):
     patience: int = bounded(1, 100_000)            # early-stopping patience (paper: 30)
     batch_size: int = bounded(1, 100_000)          # paper: not stated (Keras' default 32)
     lr: float = bounded(0.0, 10.0, lo_open=True)   # Adam learning rate (paper: not stated; Adam's default 1e-3)
-    sweep_mlp: tuple[int, ...] = bounded(1, 200)   # MLP hidden-layer counts of Fig. 4 (paper: up to 50)
-    sweep_lstm: tuple[int, ...] = bounded(1, 200)  # LSTM layer counts of Fig. 4
+    sweep_mlp: tuple[int, ...] = bounded(1, 200, min_length=2)   # MLP hidden-layer counts of Fig. 4 (paper: up to 50)
+    sweep_lstm: tuple[int, ...] = bounded(1, 200, min_length=2)  # LSTM layer counts of Fig. 4
     sweep_epochs: int = bounded(1, 100_000)        # maximum epochs of each sweep training
     n_repeats: int = bounded(1, 1000)              # tests of each validation group (paper: 10)
     dtw_radius: int = bounded(1, 10_000)           # fastdtw radius (beside eq. 12's exact DTW, as a check)
@@ -70,8 +70,24 @@ class Params(StudyParams):
                                  f"n_experiments = {self.n_experiments}, got {self.split}")
         for name in ("sweep_mlp", "sweep_lstm"):
             v = getattr(self, name)
-            if len(v) < 2 or list(v) != sorted(set(v)):
+            if list(v) != sorted(set(v)):
                 raise ParameterError(f"parameter {name!r} must be at least two increasing layer counts, got {v}")
+        # what the generated data cannot give, refused before any compute (the study's own arithmetic)
+        n_train = window_counts(self)["train"]
+        if self.batch_size > n_train:
+            raise ParameterError(f"parameter 'batch_size' = {self.batch_size} asks for more windows than the "
+                                 f"training set holds: {n_train:,} (split[0] = {self.split[0]} experiments × "
+                                 f"{self.seqs_per_experiment} sequences × {self.n_flaps} flaps)")
+        lowest = frequency_resolution(self)
+        if self.cutoff_hz < lowest:
+            raise ParameterError(f"parameter 'cutoff_hz' = {self.cutoff_hz:g} Hz is below the lowest frequency a "
+                                 f"sequence resolves, {lowest:.3g} Hz ({self.n_flaps} flaps × {self.flap_samples} "
+                                 f"samples at {FS:g} Hz): the low-pass would keep only each sequence's mean")
+        top = max(self.n_seeds, self.sweep_seeds)  # the training seeds are seed, seed + 1, ... (training_seeds)
+        if self.seed + top - 1 > 2**32 - 1:
+            raise ParameterError(f"parameters 'seed' + {'n_seeds' if top == self.n_seeds else 'sweep_seeds'} - 1 "
+                                 f"must stay below 2**32 (the training seeds are seed, seed + 1, ...), got "
+                                 f"{self.seed} + {top} - 1")
 
 
 PROFILES = {
@@ -100,7 +116,8 @@ __all__ = [  # what the notebook and the tests use
     "REST", "LOWER", "UPPER", "FS", "ANGLE_LIMITS", "CHANNELS", "UNITS", "PARTS", "GROUPS", "POSITION_KEYS", "WALL_CLOCK",
     "Episodes", "Windows", "FinParams", "FinPlant", "Scaling", "Split", "Job", "ParameterError", "fft_lowpass",
     "flap_period", "command_sequences", "angular_velocity", "make_episodes", "lowpass", "band_share", "band_shares",
-    "data_results", "windows", "split", "scaled_splits", "episodes_in", "describe_plant",
+    "data_results", "windows", "split", "scaled_splits", "episodes_in", "window_counts", "frequency_resolution",
+    "describe_plant",
     "train_config", "training_seeds", "sweep_training_seeds", "make_model", "inputs", "fit", "merge_fits", "jobs",
     "train_all", "summaries", "epoch_costs", "multiply_adds", "counted_work", "numbers", "wall_clock",
     "integrate", "end_node_correction", "position_errors", "position_summary", "replay_commands", "validation_runs",

@@ -22,6 +22,21 @@ LOWER, UPPER = (60, 85), (95, 120)   # deg: the alternating bounds of section II
 FS = 120.0                  # Hz: the load cell's rate (the plant's fs), at which the study filters
 
 
+# -- sizes (the arithmetic Params.check shares with the data) ----------------------------------
+def window_counts(P: StudyParams) -> dict:
+    """Windows of the train, validation and test parts: one a flap, ``n_flaps`` a sequence,
+    ``seqs_per_experiment`` sequences an experiment, ``split`` experiments a part (as
+    :func:`split` cuts :meth:`Episodes.windows`)."""
+    per_experiment = P.seqs_per_experiment * P.n_flaps
+    return dict(zip(("train", "val", "test"), (k * per_experiment for k in P.split)))
+
+
+def frequency_resolution(P: StudyParams, fs: float = FS) -> float:
+    """Hz between the FFT bins of one sequence (``n_flaps · flap_samples`` samples at ``fs``), which
+    :func:`lowpass` filters whole: the lowest frequency above 0 it can keep."""
+    return fs / (P.n_flaps * P.flap_samples)
+
+
 # -- commands (section II.B, eqs. 1-2) ----------------------------------------------------------
 def flap_period(P: StudyParams, plant: FinPlant | None = None) -> float:
     """T of eq. 2, s: one flap lasts ``flap_samples`` sensor samples."""
