@@ -33,13 +33,10 @@ def main() -> None:
     reproducible(0)
     P = studies.resolve(gi.STUDY, args.profile)
     size = args.size or max(P.sizes)
-    loop = lambda fn, items, desc=None: [fn(i) for i in items]  # noqa: E731
-    trajs = gi.make_trajectories(P, robots=(args.robot,), mapper=loop)
+    trajs = gi.make_trajectories(P, robots=(args.robot,), jobs=1)
     pool = gi.pools(trajs[args.robot], args.task)
-    cache = Cache(P.data_dir or None)
-    key = {"data": gi.data_digest(pool)}
-    cache.get_or_make(f"{gi.NAME}/pools", key, lambda: pool)
-    path = str(cache.paths(f"{gi.NAME}/pools", key)[0])
+    files, _ = gi.store_pools({"pool": pool}, Cache(P.data_dir or None))
+    path = files["pool"]
     split = {"data_unit": P.data_unit, "val_fraction": P.val_fraction, "seed": P.seed}
     print(f"profile {P.profile}: {args.robot} {args.task} Da{size} ({size * P.data_unit} samples), "
           f"{P.hidden} units, {P.epochs} epochs, batch {P.batch_size}, DualGAN critic steps {P.critic_steps}")

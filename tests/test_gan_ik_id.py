@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from studylib import studies
-from studylib.cache import Cache
+from studylib.cache import Cache, array_digest
 from studylib.dataset import Dataset
 from studylib.params import ParameterError
 from studylib.plants.arms import MicoPlant
@@ -188,6 +188,28 @@ def test_sweep_trains_each_cell_per_seed_and_the_table_keeps_every_seed(P_ci, tm
     assert gi.table_metrics(T)["mico"]["ik"]["Base"]["Da1"]["val"] == pytest.approx([1.0, 1.01, 1.02])
     with pytest.raises(ValueError, match="same seeds"):
         gi.sweep_table(cells[:-1], res[:-1])
+
+
+def test_the_sweep_is_the_shared_cached_map_keyed_on_the_arrays_digest(P_ci, tmp_path, monkeypatch):
+    """Issue 18: run_sweep has no load / run-missing / store loop of its own (it calls Cache.map
+    once), and a cell's data digest is cache.array_digest, which keeps the dtype (the study's
+    own data_digest, which dropped it, is gone)."""
+    P, data, cells = _toy_sweep(P_ci, tmp_path, seeds=2)
+    seen, real = [], Cache.map
+
+    def spy(self, namespace, keys, fn, items, *args, **kw):
+        seen.append((namespace, len(keys), fn))
+        return real(self, namespace, keys, fn, items, *args, **kw)
+
+    monkeypatch.setattr(Cache, "map", spy)
+    res = gi.run_sweep(cells, data, P, cell_fn=seeded_cell, jobs=1)
+    assert seen == [(f"{gi.NAME}/cells", len(cells), seeded_cell)] and len(res) == len(cells)
+    assert not hasattr(gi, "data_digest")
+    pool = data[("mico", "ik")]
+    cache = Cache(tmp_path)
+    _, d64 = gi.store_pools({"k": pool}, cache)
+    _, d32 = gi.store_pools({"k": {k: v.astype(np.float32) for k, v in pool.items()}}, cache)
+    assert d64["k"] == array_digest(pool) and d32["k"] != d64["k"]
 
 
 def test_sweep_on_a_local_cluster_equals_in_process(P_ci, tmp_path):
@@ -405,35 +427,45 @@ def test_table_rows_put_ours_beside_the_papers():
 def test_cell_code_digest_follows_the_learners_not_the_plots(monkeypatch):
     d = gi.cell_code_digest()
     assert d == gi.cell_code_digest()
-    monkeypatch.setattr(gi, "CELL_CODE", gi.CELL_CODE[:-1])  # one module fewer: another digest
+    monkeypatch.setattr(gi.sweep, "CELL_CODE", gi.CELL_CODE[:-1])  # one module fewer: another digest
     assert gi.cell_code_digest() != d
     monkeypatch.undo()
     monkeypatch.setitem(gi.METHODS, "GAN", gi._gan("lsgan"))  # a method wired to another learner
     assert gi.cell_code_digest() != d
 
 
-def test_trajectories_are_simulated_post_processed_and_cached(P_ci, tmp_path):
+def test_trajectories_are_simulated_post_processed_and_cached(P_ci, tmp_path, monkeypatch):
+    """Through the cached map: the first call simulates every trajectory (both robots in one
+    round), the second loads them all and simulates none."""
     P = P_ci.replace(data_dir=str(tmp_path), mico_waypoints=3, fetch_waypoints=3, mico_samples=100,
                      fetch_samples=100, data_unit=50, trim_s=1.0)
     calls = []
+    simulate = gi.data.simulate_trajectory
 
-    def loop(fn, items, desc=None):
-        calls.append(len(items))
-        return [fn(i) for i in items]
+    def counted(job):
+        calls.append((job["robot"], job["seed"]))
+        return simulate(job)
 
-    trajs = gi.make_trajectories(P, mapper=loop)
-    assert calls == [4] and [len(trajs[r]) for r in gi.ROBOTS] == [2, 2]  # one round for both robots
+    monkeypatch.setattr(gi.data, "simulate_trajectory", counted)
+    trajs = gi.make_trajectories(P, jobs=1)
+    assert len(calls) == 4 and [len(trajs[r]) for r in gi.ROBOTS] == [2, 2]  # one round for both robots
+    assert [r for r, _ in calls] == ["fetch", "fetch", "mico", "mico"]  # the long Fetch ones first
     for robot, ts in trajs.items():
         for ds in ts:
             assert len(ds) >= 100 and ds.meta["postprocess"]["window"] == P.window
             assert ds.t[0] >= 1.0 - 1e-9  # trimmed
         assert ts[0].meta["seed"] != ts[1].meta["seed"]
         assert not np.array_equal(ts[0].q, ts[1].q)
-    again = gi.make_trajectories(P, mapper=loop)  # from the cache: the same arrays
-    np.testing.assert_array_equal(again["fetch"][1].tau, trajs["fetch"][1].tau)
+    calls.clear()
+    again = gi.make_trajectories(P, jobs=1)  # from the cache: the same arrays, nothing simulated
+    assert calls == []
+    for robot in gi.ROBOTS:
+        for a, b in zip(again[robot], trajs[robot]):
+            for k, v in a.to_arrays().items():
+                np.testing.assert_array_equal(v, b.to_arrays()[k])
     assert len(list((tmp_path / gi.NAME / "fetch").glob("*.npz"))) == 2
     with pytest.raises(ValueError, match="add waypoints"):
-        gi.make_trajectories(P.replace(mico_samples=100_000), robots=("mico",), mapper=loop)
+        gi.make_trajectories(P.replace(mico_samples=100_000), robots=("mico",), jobs=1)
 
 
 def test_table3_search_picks_the_lowest_summed_validation_error(P_ci, tmp_path):

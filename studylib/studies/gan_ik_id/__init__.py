@@ -1,0 +1,155 @@
+"""Study 05: inverse kinematics and dynamics of a MICO and a Fetch arm learned by GANs.
+
+Paper: "Learning inverse kinematics and dynamics of a robotic manipulator using generative
+adversarial networks" (Robotics and Autonomous Systems, doi:10.1016/j.robot.2019.103386;
+``shared/seeds/05_gan_inverse_kinematics_dynamics.txt``). Random joint-space waypoints, cubic segments tracked by a controller,
+logged joint states, torques and end-effector positions (sections 4.1-4.2) train four GAN
+variants (CGAN eq. 8, LSGAN eq. 9, BiGAN eqs. 10-11, DualGAN eqs. 12-13) and a fully connected
+baseline, for the IK (end-effector position → joint angles) and the ID ((q, q̇, q̈) → τ), over
+data sizes × generator deviations σ (Tables 4 and 5), against the analytical (CAD) model. Each
+cell is trained with several seeds (the paper trained it once), and the claims, declared in
+:data:`CLAIMS` through :mod:`studylib.claims`, are read seed by seed.
+
+Everything the notebook computes lives in this package, so it is tested, one module a concern:
+``data`` (the trajectories, each a task of the shared cached map, the sample arithmetic, the
+task arrays and data sizes, the analytical model), ``models`` (the GANs, the baseline, the
+networks), ``sweep`` (the grid of cells, one cell's training, the sweep through
+:meth:`studylib.cache.Cache.map`, so an interrupted sweep resumes), ``search`` (Table 3's
+Hyperopt search), ``paper`` (Tables 4/5 as printed), ``tables`` (our Tables 3-5 and their
+readings), ``claims`` (the declared claims and their scoring) and ``figures``. This module holds the typed parameters, the profiles and the study's
+registration, and re-exports what the notebook and the tests use.
+
+Units: q rad (Fetch q[0] m), τ N·m (Fetch τ[0] N), end-effector positions m. RMSE is in these
+original units, pooled over all output channels of a task (as the paper's tables).
+
+Two decisions the paper leaves open:
+
+* The last roll joint of each arm (MICO q4, Fetch q8) does not move the end-effector position:
+  no function of the position can predict it, so the IK outputs are the other joints (MICO
+  q1..q3, Fetch q1..q7; the Fetch's seven stay redundant for a 3-D position, as the paper's
+  Fetch IK errors near 0.9 suggest).
+* Segment speed: waypoints whose cubic segment would exceed a published joint speed limit are
+  redrawn (``arms._DHArm.within_speed``).
+"""
+
+from __future__ import annotations
+
+import fnmatch
+from dataclasses import dataclass
+
+from ...params import ParameterError, StudyParams, bounded
+from .. import Study
+from .claims import (ALL_SIMILAR, ALMOST_ALL, CLAIMS, FALLING, MOST, SIMILAR, advantage, advantage_shrinks,
+                     analytical_ratios, base_leads, claims, error_falls, gan_runs_ahead, gan_vs_base,
+                     hidden_overfitting, sigma_choice, smallest_size_bests, spread_at_largest)
+from .data import (NAME, PARAMS, PLANTS, ROBOTS, TASKS, analytical_rmse, describe_data, make_trajectories, pools,
+                   simulate_trajectory, size_split, split_counts, task_arrays, trajectory_key, trajectory_seed)
+from .figures import COLOURS, UNITS, plot_plants, plot_sigma, plot_sizes, plot_trajectory
+from .models import BASE, GANS, METHODS, _base, _gan, net_config, train_config
+from .paper import DEV_STEP, PAPER_ANALYTICAL, PAPER_INFER_MS, PAPER_TABLES, paper_results
+from .search import TABLE3, tune
+from .sweep import (CELL_CODE, CELL_FUNCTIONS, _cell_key, _from_arrays, _to_arrays, cell_arrays, cell_code_digest,
+                    cell_sigmas, grid, run_cell, run_sweep, store_pools, sweep_seeds)
+from .tables import (_label, analytical_rows, best_rmse, best_test, best_val, sigma_curve, sweep_table,
+                     table_metrics, table_rows)
+
+
+@dataclass(frozen=True)
+class Params(StudyParams):
+    # data (sections 4.1-4.2)
+    mico_trajectories: int = bounded(2, 1000)       # paper: 6 (the last one tests)
+    mico_waypoints: int = bounded(2, 100_000)       # per trajectory, 8 s apart (paper: 100)
+    mico_samples: int = bounded(10, 10_000_000)     # per trajectory after post-processing (paper: ~12,000)
+    fetch_trajectories: int = bounded(2, 1000)      # paper: 2 (the last one tests)
+    fetch_waypoints: int = bounded(2, 100_000)      # per trajectory, 4 s apart (paper: ~600)
+    fetch_samples: int = bounded(10, 10_000_000)    # per trajectory after post-processing (paper: ~60,000)
+    trim_s: float = bounded(0, 10_000)              # s dropped at each end of a trajectory
+    window: int = bounded(1, 100_000)               # moving-average window, raw samples (paper: 50)
+    # the sweep (Tables 4, 5)
+    data_unit: int = bounded(10, 10_000_000)        # samples of "Da1" (paper: 10,000)
+    sizes: tuple[int, ...] = bounded(1, 1000)       # data sizes in units, "Da#" (paper: 1..6)
+    sigmas: tuple[float, ...] = bounded(0, 10)         # generator deviations σ, standardised units (paper: 0, .2, .4, .6)
+    main_sigma: float = bounded(0, 10)              # the σ of every GAN cell outside sigma_sweep (one of sigmas)
+    sigma_sweep: tuple[str, ...]                    # "robot/task/method" patterns (fnmatch) run at every σ of sigmas
+    seeds: int = bounded(1, 1000)                   # seeds per cell: seed, seed + 1, ... (the paper: one run a cell)
+    val_fraction: float = bounded(0, 1, lo_open=True, hi_open=True)  # paper: 0.2
+    # networks (section 4.3, Table 3)
+    hidden: int = bounded(1, 100_000)               # units per hidden layer (paper: 256)
+    layers_ik: int = bounded(1, 100)                # hidden layers for the IK (paper: 3)
+    layers_id: int = bounded(1, 100)                # hidden layers for the ID (paper: 5)
+    negative_slope: float = bounded(0, 1, hi_open=True)  # LeakyReLU (paper: 0.1)
+    epochs: int = bounded(1, 100_000)               # paper: 100
+    batch_size: int = bounded(1, 1_000_000)         # not stated in the paper
+    lr: float = bounded(0, 10, lo_open=True)        # Adam (not stated; Keras' default 1e-3)
+    critic_steps: int = bounded(1, 100)             # DualGAN critic updates per generator update (not stated; WGAN-GP: 5)
+    tune_evals: int = bounded(0, 100_000)           # Hyperopt TPE trials per task over Table 3's space; 0: its final choices
+
+    def check(self):
+        if not self.sizes or not self.sigmas:
+            raise ParameterError(f"parameters 'sizes' {self.sizes} and 'sigmas' {self.sigmas} must not be empty")
+        if self.main_sigma not in self.sigmas:
+            raise ParameterError(f"parameter 'main_sigma' {self.main_sigma:g} must be one of 'sigmas' {self.sigmas}")
+        combos = [f"{r}/{t}/{m}" for r in ROBOTS for t in TASKS for m in GANS]
+        for pattern in self.sigma_sweep:
+            if not fnmatch.filter(combos, pattern):
+                raise ParameterError(f"parameter 'sigma_sweep': {pattern!r} matches no robot/task/method "
+                                     f"(e.g. 'fetch/id/GAN', 'mico/*/*', '*')")
+        if self.seed + self.seeds - 1 > 2**32 - 1:
+            raise ParameterError("parameters 'seed' + 'seeds' - 1 must stay below 2**32")
+        for robot in ROBOTS:
+            n_traj, n = getattr(self, f"{robot}_trajectories"), getattr(self, f"{robot}_samples")
+            pool = (n_traj - 1) * n
+            if max(self.sizes) * self.data_unit > pool:
+                raise ParameterError(
+                    f"parameter 'sizes' asks up to {max(self.sizes)} × data_unit = {max(self.sizes) * self.data_unit} "
+                    f"samples, more than the {robot} training pool ({n_traj - 1} trajectories × {n} samples = {pool})")
+        if len(set(self.sizes)) != len(self.sizes) or len(set(self.sigmas)) != len(self.sigmas):
+            raise ParameterError(f"parameters 'sizes' {self.sizes} and 'sigmas' {self.sigmas} must not repeat values")
+        if int(self.data_unit * min(self.sizes) * (1 - self.val_fraction)) < 2:
+            raise ParameterError("parameter 'data_unit' leaves fewer than 2 training samples at the smallest size")
+
+
+PROFILES = {
+    "ci": dict(mico_trajectories=2, mico_waypoints=6, mico_samples=240, fetch_trajectories=2, fetch_waypoints=4,
+               fetch_samples=240, trim_s=2.0, data_unit=200, sizes=(1,), sigmas=(0.2,), main_sigma=0.2,
+               sigma_sweep=("*",), seeds=2, hidden=16, layers_ik=2, layers_id=2, epochs=3, batch_size=64,
+               critic_steps=1, progress=False),
+    # the whole grid, every cell with 3 seeds (the paper trained each cell once; 3 seeds give each
+    # verdict its interval)
+    "paper": dict(mico_trajectories=6, mico_waypoints=100, mico_samples=12_000, fetch_trajectories=2,
+                  fetch_waypoints=600, fetch_samples=60_000, data_unit=10_000, sizes=(1, 2, 3, 4, 5, 6),
+                  sigmas=(0.0, 0.2, 0.4, 0.6), main_sigma=0.2, sigma_sweep=("*",), seeds=3, hidden=256,
+                  layers_ik=3, layers_id=5, epochs=100, critic_steps=5, tune_evals=30),
+}
+
+
+STUDY = Study(
+    name=NAME,
+    title="GANs for the inverse kinematics and dynamics of a MICO and a Fetch arm",
+    citation="Learning inverse kinematics and dynamics of a robotic manipulator using generative "
+             "adversarial networks, Robotics and Autonomous Systems (doi:10.1016/j.robot.2019.103386); "
+             "shared/seeds/05_gan_inverse_kinematics_dynamics.txt",
+    params=Params,
+    profiles=PROFILES,
+    claims=CLAIMS,
+)
+
+
+__all__ = [  # what the notebook, the tests and the benchmarks use
+    "NAME", "STUDY", "Params", "PROFILES", "CLAIMS", "claims",
+    "ROBOTS", "TASKS", "GANS", "BASE", "METHODS", "PLANTS", "PARAMS", "DEV_STEP", "TABLE3", "CELL_CODE",
+    "CELL_FUNCTIONS", "PAPER_TABLES", "PAPER_ANALYTICAL", "PAPER_INFER_MS", "COLOURS", "UNITS",
+    "SIMILAR", "ALL_SIMILAR", "MOST", "ALMOST_ALL", "FALLING",
+    # data
+    "trajectory_seed", "trajectory_key", "simulate_trajectory", "make_trajectories",
+    "describe_data", "task_arrays", "pools", "split_counts", "size_split", "analytical_rmse",
+    # models, sweep, search
+    "train_config", "net_config", "sweep_seeds", "cell_sigmas", "grid", "cell_arrays", "run_cell",
+    "cell_code_digest", "store_pools", "run_sweep", "tune",
+    # tables, paper, claims, figures
+    "sweep_table", "table_metrics", "best_rmse", "best_test", "best_val", "sigma_curve", "table_rows",
+    "analytical_rows", "paper_results",
+    "analytical_ratios", "smallest_size_bests", "advantage", "advantage_shrinks", "spread_at_largest",
+    "base_leads", "gan_vs_base", "gan_runs_ahead", "hidden_overfitting", "error_falls", "sigma_choice",
+    "plot_plants", "plot_trajectory", "plot_sizes", "plot_sigma",
+]
