@@ -228,9 +228,15 @@ def test_collect_metrics_end_to_end(P):
     ds, ds_test = _ds(), _ds(150)
     sets = u2.set_indices(len(ds), 20)
     Q = P.replace(iterations=400, long_iterations=800, record_every=100, n_seeds=3, history_step=0.05)
-    fit_long = u2.train(u2.time_features(ds)[sets], ds.q[sets, 1], Q, iterations=Q.long_iterations,
-                        checkpoints=u2.paper_checkpoints(Q))
-    hfit = u2.train(u2.history_features(ds, Q.history_lags, Q.history_step)[sets], ds.q[sets, 1], Q)
+    fit_long = u2.train_paper_net(Q, ds, sets)
+    hfit = u2.train_history_net(Q, ds, sets)
+    by_hand = u2.train(u2.time_features(ds)[sets], ds.q[sets, 1], Q, iterations=Q.long_iterations)
+    np.testing.assert_array_equal(fit_long.net.W_ij, by_hand.net.W_ij)
+    assert sorted(fit_long.checkpoints) == u2.paper_checkpoints(Q) and fit_long.curve_iter[-1] == Q.long_iterations
+    by_hand = u2.train(u2.history_features(ds, Q.history_lags, Q.history_step)[sets], ds.q[sets, 1], Q)
+    np.testing.assert_array_equal(hfit.net.W_jk, by_hand.net.W_jk)
+    assert hfit.curve_iter[-1] == Q.iterations
+    assert fit_long.iterations_per_s == pytest.approx(Q.long_iterations / fit_long.wall_s)
     physics = {"exact": {"train_pct": 0.0, "unseen_pct": 0.0}, "mis": {"train_pct": 20.0, "unseen_pct": 25.0}}
     m = u2.collect_metrics(Q, ds, ds_test, sets, fit_long, hfit, physics)
     _check_number_tree(m, "metrics")
@@ -249,6 +255,52 @@ def test_bad_parameters_rejected(P):
                 {"long_iterations": 10}):
         with pytest.raises(ParameterError):
             P.replace(**bad)
+
+
+@pytest.fixture(scope="module")
+def short_runs(P):
+    """A training and an unseen run of an odd length (1.234 s: 1,234 steps, 124 samples), simulated."""
+    from studylib.plants.arm2r import Arm2RPlant
+
+    Q = P.replace(duration=1.234, history_step=0.1)
+    plant = Arm2RPlant()
+    return Q, plant, (plant.dataset(u2.command(Q, plant), progress=False),
+                      plant.dataset(u2.command(Q, plant, test=True), progress=False))
+
+
+def test_physics_metrics_on_both_runs(short_runs):
+    """Eqs. 2-3 under each run's own command: exact parameters reproduce the plant (it is that model,
+    up to the encoders), friction off by model_error does worse."""
+    Q, plant, (ds, ds_test) = short_runs
+    errors, preds = u2.physics_metrics(Q, plant, ds, ds_test)
+    assert set(preds) == {(m, r) for m in ("exact", "mis") for r in ("train", "unseen")}
+    assert all(p.shape == (len(ds),) for p in preds.values())
+    for run in ("train", "unseen"):
+        assert errors["exact"][f"{run}_pct"] < 1.0
+        assert errors["mis"][f"{run}_pct"] > errors["exact"][f"{run}_pct"]
+
+
+def test_run_summary(short_runs):
+    _, _, (ds, _) = short_runs
+    text = u2.run_summary(ds, u2.set_indices(len(ds), 75))
+    assert text.startswith("124 samples a run, 75 sets; q1 ") and "passive joint stuck in" in text
+
+
+def test_every_figure_draws(short_runs):
+    """Each figure the notebook saves (named after its file: tests/test_notebooks.py), on short runs."""
+    import matplotlib.pyplot as plt
+
+    Q, plant, (ds, ds_test) = short_runs
+    Q = Q.replace(iterations=200, long_iterations=400, record_every=100)
+    sets = u2.set_indices(len(ds), 20)
+    fit_long, hfit = u2.train_paper_net(Q, ds, sets), u2.train_history_net(Q, ds, sets)
+    fit = fit_long.at(Q.iterations)
+    _, phys_pred = u2.physics_metrics(Q, plant, ds, ds_test)
+    for fig in (u2.plot_fig3(ds, ds_test), u2.plot_fig4(Q), u2.plot_fig6(ds, sets), u2.plot_fig7(Q, fit_long),
+                u2.plot_fig8(ds, sets, fit), u2.plot_fig_s1(Q, fit_long, hfit),
+                u2.plot_fig_s2(Q, ds_test, fit, hfit, phys_pred)):
+        assert fig.axes
+        plt.close(fig)
 
 
 def test_profiles_change_parameters_only(P):

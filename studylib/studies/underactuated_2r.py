@@ -13,22 +13,28 @@ generalised delta rule (eqs. 5-14, learning rate 0.9, per-pattern updates) on 75
 Everything the notebook computes lives here, so it is tested: the runs, the 75 sets, the
 scaling, the delta rule itself (vectorised across seeds: one pattern per seed per iteration),
 the beyond-the-paper checks (an unseen excitation, a network on recent history instead of time,
-eqs. 2-3 simulated as a physics predictor), the metrics the notebook records (``collect_metrics``)
-and the scorecard: its claims are declared once (``CLAIMS``) and scored by ``studylib.claims``.
+eqs. 2-3 simulated as a physics predictor), the metrics the notebook records (``collect_metrics``),
+the scorecard (its claims are declared once, ``CLAIMS``, and scored by ``studylib.claims``) and the
+figures, each plot function named after the file the notebook saves (``plot_fig7`` → ``fig7.png``).
 """
 
 from __future__ import annotations
 
+import time
 from dataclasses import asdict, dataclass, field, replace
 
+import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.ticker import FuncFormatter
 
 from .. import claims as claims_engine
+from .. import plots
 from ..cache import Cache
 from ..dataset import Dataset
 from ..params import ParameterError, StudyParams, bounded
-from ..plants.arm2r import Arm2RModel, Arm2RPlant, square_command
+from ..plants.arm2r import Arm2RModel, Arm2RParams, Arm2RPlant, link_inertials, square_command
 from ..progress import tqdm
+from ..results import markdown_table
 from . import Study
 
 NAME = "03_underactuated_2r"
@@ -76,9 +82,14 @@ PROFILES = {
 }
 
 # -- data -----------------------------------------------------------------------------------------
+def n_steps(P: StudyParams, arm: Arm2RParams) -> int:
+    """Simulation steps of one run: ``duration`` in steps of the arm's ``dt``."""
+    return int(round(P.duration / arm.dt))
+
+
 def command(P: Params, plant: Arm2RPlant, test: bool = False) -> np.ndarray:
     """The square-wave command (V), one value a simulation step, of the training or unseen run."""
-    t = np.arange(int(round(P.duration / plant.params.dt))) * plant.params.dt
+    t = np.arange(n_steps(P, plant.params)) * plant.params.dt
     return (square_command(t, P.test_amplitude, P.test_period) if test
             else square_command(t, P.amplitude, P.period))
 
@@ -107,11 +118,15 @@ def time_features(ds: Dataset) -> np.ndarray:
     return np.column_stack([ds.q[:, 0], ds.tau[:, 0], ds.t])
 
 
+def history_shift(step: float, dt: float) -> int:
+    """Logged samples between the history network's instants: ``step`` s rounded to samples of ``dt`` s."""
+    return int(round(step / dt))
+
+
 def history_features(ds: Dataset, lags: int, step: float) -> np.ndarray:
     """Inputs without time: q1 and tau now and at ``lags − 1`` earlier instants ``step`` s apart
     (before t = 0 the arm was at rest at its start: the first sample is repeated)."""
-    dt = float(ds.t[1] - ds.t[0])
-    shift = int(round(step / dt))
+    shift = history_shift(step, float(ds.t[1] - ds.t[0]))
     cols = []
     for ch in (ds.q[:, 0], ds.tau[:, 0]):
         for j in range(lags):
@@ -244,6 +259,11 @@ class Fit:
     def span(self) -> float:
         return float(self.y_scale.hi[0] - self.y_scale.lo[0])
 
+    @property
+    def iterations_per_s(self) -> float:
+        """Delta-rule iterations (of all seeds at once) per wall second of the training."""
+        return int(self.curve_iter[-1]) / self.wall_s
+
     def predict(self, X) -> np.ndarray:
         """Passive angle (S, N) rad for raw inputs X (N, n_in)."""
         return self.y_scale.inverse(self.net.predict(self.x_scale.transform(X)))
@@ -254,8 +274,6 @@ def train(X, y, P: Params, desc: str = "delta rule", iterations: int | None = No
     """Scale each channel, then run the delta rule for ``iterations`` (default ``P.iterations``)
     per-pattern updates on ``n_seeds`` networks at once; each network sweeps the sets in its own
     shuffled order. Copies of the weights are kept after each iteration count in ``checkpoints``."""
-    import time
-
     xs = MinMax.fit(X, *P.scale)
     ys = MinMax.fit(np.asarray(y).reshape(-1, 1), *P.scale)
     Xs, ds = xs.transform(X), ys.transform(np.asarray(y).reshape(-1, 1))[:, 0]
@@ -299,9 +317,11 @@ def passive_span(ds: Dataset) -> float:
     return float(ds.q[:, 1].max() - ds.q[:, 1].min())
 
 
-def physics_metrics(runs: dict, plant: Arm2RPlant, P: Params) -> tuple[dict, dict]:
-    """Eqs. 2-3 as a predictor on each run ({"train": (ds, u), "unseen": (ds, u)}), with the
-    plant's exact parameters and with F, b off by ``model_error``: (errors %, predictions rad)."""
+def physics_metrics(P: Params, plant: Arm2RPlant, ds: Dataset, ds_test: Dataset) -> tuple[dict, dict]:
+    """Eqs. 2-3 as a predictor on the training run ``ds`` and the unseen one ``ds_test`` (each under
+    its own command), with the plant's exact parameters and with F, b off by ``model_error``:
+    (errors % {"exact"|"mis": {"train_pct", "unseen_pct"}}, predictions rad {(model, run): (N,)})."""
+    runs = {"train": (ds, command(P, plant)), "unseen": (ds_test, command(P, plant, test=True))}
     models = {"exact": plant.model, "mis": plant.model.scaled(friction=1.0 + P.model_error)}
     errors, preds = {}, {}
     for label, model in models.items():
@@ -330,6 +350,20 @@ def paper_checkpoints(P: Params) -> list[int]:
     """Iteration counts at which the paper's network keeps a copy of its weights: the paper's count
     read as presentations and, when the long run gets that far, read as sweeps of the sets."""
     return [P.iterations] + ([sweep_iterations(P)] if sweep_iterations(P) <= P.long_iterations else [])
+
+
+def train_paper_net(P: Params, ds: Dataset, sets) -> Fit:
+    """The paper's network (inputs q1, τ, t) trained on the sets of ``ds`` on to ``long_iterations``,
+    keeping the weights at ``paper_checkpoints`` (``fit.at(P.iterations)``: after the paper's count)."""
+    return train(time_features(ds)[sets], ds.q[sets, 1], P, desc="paper's network", iterations=P.long_iterations,
+                 checkpoints=paper_checkpoints(P))
+
+
+def train_history_net(P: Params, ds: Dataset, sets) -> Fit:
+    """The history network (q1 and τ at ``history_lags`` instants) trained on the same sets, for the
+    paper's count of iterations."""
+    return train(history_features(ds, P.history_lags, P.history_step)[sets], ds.q[sets, 1], P,
+                 desc="history network")
 
 
 def _net_errors(fit: Fit, X, y, sets, X_test, y_test, span: float, span_test: float) -> dict:
@@ -383,6 +417,13 @@ def collect_metrics(P: Params, ds: Dataset, ds_test: Dataset, sets, fit_long: Fi
 def stick_fraction(ds: Dataset, tol: float = 1e-6) -> float:
     """Share of logged samples at which the passive joint is stuck (|qd2| < tol rad/s)."""
     return float(np.mean(np.abs(ds.qd[:, 1]) < tol))
+
+
+def run_summary(ds: Dataset, sets) -> str:
+    """One line on the training run: its samples and sets, the joints' ranges, how often q2 sticks."""
+    lo, hi = np.degrees(ds.q.min(axis=0)), np.degrees(ds.q.max(axis=0))
+    return (f"{len(ds)} samples a run, {len(sets)} sets; q1 {lo[0]:.0f}° … {hi[0]:.0f}°, q2 {lo[1]:.0f}° … "
+            f"{hi[1]:.0f}°; passive joint stuck in {stick_fraction(ds):.0%} of the samples")
 
 
 # -- the scorecard --------------------------------------------------------------------------------
@@ -455,6 +496,12 @@ STUDY = Study(
 )
 
 
+def _on_unseen(claim_id: str, net: dict, note: str) -> claims_engine.Verdict:
+    """The claim ``claim_id`` scored on a network's per-seed errors over every logged sample of the
+    unseen run (``net``: the metrics of :func:`paper_net_metrics` or :func:`history_net_metrics`)."""
+    return _C[claim_id].evaluate(net["unseen"]["all_pct_seeds"], note=note)
+
+
 def claims(m: dict) -> list[claims_engine.Verdict]:
     """The scorecard (engine verdicts) from the metrics of :func:`collect_metrics`."""
     paper, hist, phys, learn = m["paper_net"], m["history_net"], m["physics"], m["learning"]
@@ -482,20 +529,18 @@ def claims(m: dict) -> list[claims_engine.Verdict]:
         pts, note=(f"Mean error on the sets {path} iterations ({n} seeds; relative changes paired by seed; "
                    "the interval shown is that of the fall up to the paper's count).")))
 
-    un = paper["unseen"]
-    out.append(_C["generalises_unseen"].evaluate(
-        un["all_pct_seeds"],
-        note=(f"After {m['long_iterations']:,} iterations: {paper['long_unseen']['all_pct']:.2f} %. Time is one "
-              "of its inputs, so the network learns this one trajectory q2(t) rather than the arm; the "
-              "passive angle depends on the whole past of the motion (stick-slip), which (q1, τ, t) at one "
-              "instant cannot tell apart.")))
-
-    hu = hist["unseen"]
-    out.append(_C["history_generalises"].evaluate(
-        hu["all_pct_seeds"],
-        note=(f"On its training sets the history net reaches {hist['train']['sets_pct']:.2f} %. A finite window "
-              "cannot recover an angle that integrates every earlier slip (in a stick phase q2 is wherever the "
-              "last slide left it).")))
+    un, hu = paper["unseen"], hist["unseen"]
+    out.append(_on_unseen(
+        "generalises_unseen", paper,
+        f"After {m['long_iterations']:,} iterations: {paper['long_unseen']['all_pct']:.2f} %. Time is one "
+        "of its inputs, so the network learns this one trajectory q2(t) rather than the arm; the "
+        "passive angle depends on the whole past of the motion (stick-slip), which (q1, τ, t) at one "
+        "instant cannot tell apart."))
+    out.append(_on_unseen(
+        "history_generalises", hist,
+        f"On its training sets the history net reaches {hist['train']['sets_pct']:.2f} %. A finite window "
+        "cannot recover an angle that integrates every earlier slip (in a stick phase q2 is wherever the "
+        "last slide left it)."))
 
     out.append(_C["history_beats_time_input"].evaluate(
         {"history network": hu["all_pct_seeds"], "time-input network": un["all_pct_seeds"]},
@@ -513,9 +558,6 @@ def claims(m: dict) -> list[claims_engine.Verdict]:
 # -- notebook plumbing ----------------------------------------------------------------------------
 def describe_plant(plant: Arm2RPlant) -> str:
     """A Markdown table of the arm's parameters for the notebook."""
-    from ..plants.arm2r import link_inertials
-    from ..results import markdown_table
-
     P, M = plant.params, plant.model
     (m1, r1, i1), (m2, r2, i2) = link_inertials(P)
     rows = [
@@ -534,10 +576,8 @@ def describe_plant(plant: Arm2RPlant) -> str:
     return markdown_table(("quantity", "value", "source"), rows)
 
 
-def plot_excitation(ds: Dataset, ds_test: Dataset):
+def plot_fig3(ds: Dataset, ds_test: Dataset):
     """Fig. 3: the square-wave commands (V) and the joint torques they give."""
-    import matplotlib.pyplot as plt
-
     fig, ax = plt.subplots(figsize=(9, 2.8))
     ax.plot(ds.t, ds.extras["u"], label="training run")
     ax.plot(ds_test.t, ds_test.extras["u"], "--", lw=1, label="unseen run (beyond the paper)")
@@ -552,10 +592,16 @@ def plot_excitation(ds: Dataset, ds_test: Dataset):
     return fig
 
 
-def plot_trajectories(ds: Dataset, sets: np.ndarray):
-    """Fig. 6: the active and passive angles of the training run, with the 75 sets marked."""
-    import matplotlib.pyplot as plt
+def plot_fig4(P: Params):
+    """Fig. 4: the network, 3 inputs (q1, τ, t), ``hidden`` sigmoid units, the passive angle out."""
+    fig, ax = plt.subplots(figsize=(4.6, 3.2))
+    plots.network_diagram([("inputs q1, τ, t", 3), ("hidden sigmoid", P.hidden), ("passive q2", 1)],
+                          title=f"Fig. 4: the 3-{P.hidden}-1 network", ax=ax)
+    return fig
 
+
+def plot_fig6(ds: Dataset, sets: np.ndarray):
+    """Fig. 6: the active and passive angles of the training run, with the 75 sets marked."""
     fig, ax = plt.subplots(figsize=(9, 3.2))
     for j, label in ((0, "active joint q1"), (1, "passive joint q2")):
         ax.plot(ds.t, np.degrees(ds.q[:, j]), color=f"C{j}", label=label)
@@ -568,13 +614,23 @@ def plot_trajectories(ds: Dataset, sets: np.ndarray):
     return fig
 
 
-def plot_learning(fits: dict, until: int | None = None, title: str = "Fig. 7: building knowledge of the system",
-                  log_x: bool = False, mark: int | None = None):
-    """Fig. 7: average absolute error on the training sets against iterations (mean ± std over
-    seeds), up to ``until`` iterations; ``mark`` draws a vertical line at that iteration."""
-    import matplotlib.pyplot as plt
-    from matplotlib.ticker import FuncFormatter
+def plot_fig7(P: Params, fit_long: Fit):
+    """Fig. 7: the paper's network's learning curve up to the paper's count of iterations."""
+    return _plot_learning({"paper's network (q1, τ, t)": fit_long}, until=P.iterations)
 
+
+def plot_fig_s1(P: Params, fit_long: Fit, hfit: Fit):
+    """Fig. S1: the learning curves of the paper's network (trained on past the paper's count,
+    which is marked) and of the history network, on log axes."""
+    return _plot_learning({"paper's network (q1, τ, t)": fit_long, "history network (past q1, τ)": hfit},
+                          title="Fig. S1: learning curves, trained on past the paper's count", log_x=True,
+                          mark=P.iterations)
+
+
+def _plot_learning(fits: dict, until: int | None = None, title: str = "Fig. 7: building knowledge of the system",
+                   log_x: bool = False, mark: int | None = None):
+    """Average absolute error on the training sets against iterations (mean ± std over seeds) of
+    each fit, up to ``until`` iterations; ``mark`` draws a vertical line at that iteration."""
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     for k, (label, fit) in enumerate(fits.items()):
         it, pct = fit.curve_until(until) if until else (fit.curve_iter, fit.curve_pct)
@@ -603,10 +659,28 @@ def plot_learning(fits: dict, until: int | None = None, title: str = "Fig. 7: bu
     return fig
 
 
-def plot_prediction(ds: Dataset, sets, pred_all: np.ndarray, title: str, extra: dict | None = None):
-    """Fig. 8: measured passive angle against the prediction over the run (seed 0, ± band of seeds)."""
-    import matplotlib.pyplot as plt
+def plot_fig8(ds: Dataset, sets, fit: Fit):
+    """Fig. 8: the passive angle of the training run, measured and as the network ``fit`` (after the
+    paper's count) predicts it from (q1, τ, t), the sets marked."""
+    return _plot_prediction(ds, sets, fit.predict(time_features(ds)),
+                            "Fig. 8: predicted and measured passive angle (training run)")
 
+
+def plot_fig_s2(P: Params, ds_test: Dataset, fit: Fit, hfit: Fit, phys_pred: dict):
+    """Fig. S2: the unseen run's passive angle, measured and predicted by the paper's network
+    ``fit``, against the history network (first seed) and eqs. 2-3 (``physics_metrics``'
+    predictions, exact and with the friction off)."""
+    extra = {"eqs. 2-3, exact": phys_pred[("exact", "unseen")],
+             f"eqs. 2-3, friction {P.model_error:+.0%}": phys_pred[("mis", "unseen")],
+             "history network (first seed)":
+                 hfit.predict(history_features(ds_test, P.history_lags, P.history_step))[0]}
+    return _plot_prediction(ds_test, None, fit.predict(time_features(ds_test)),
+                            "Fig. S2: the unseen excitation: network (q1, τ, t) vs history net and eqs. 2-3", extra)
+
+
+def _plot_prediction(ds: Dataset, sets, pred_all: np.ndarray, title: str, extra: dict | None = None):
+    """Measured passive angle against the prediction over the run (seed 0, ± band of seeds); the
+    sets marked when given, and the curves of ``extra`` ({label: (N,) rad}) dashed."""
     fig, ax = plt.subplots(figsize=(9, 3.4))
     ax.plot(ds.t, np.degrees(ds.q[:, 1]), "k", lw=1.5, label="measured q2 (encoder)")
     ax.plot(ds.t, np.degrees(pred_all[0]), color="C3", lw=1, label="network (first seed)")
