@@ -250,11 +250,22 @@ def test_collect_metrics_end_to_end(P):
 
 
 def test_bad_parameters_rejected(P):
-    for bad in ({"n_sets": 3}, {"lr": 0.0}, {"scale": (0.9, 0.1)}, {"scale": (0.1, 0.5, 0.9)},
-                {"record_every": 10 ** 7}, {"history_step": 5.0, "history_lags": 3}, {"hidden": 0},
-                {"long_iterations": 10}):
-        with pytest.raises(ParameterError):
+    for bad, name in [({"n_sets": 3}, "n_sets"), ({"lr": 0.0}, "lr"), ({"scale": (0.9, 0.1)}, "scale"),
+                      ({"scale": (0.1, 0.5, 0.9)}, "scale"), ({"scale": ()}, "scale"),
+                      ({"record_every": 10 ** 7}, "record_every"), ({"hidden": 0}, "hidden"),
+                      ({"history_step": 5.0, "history_lags": 3}, "history_step"),
+                      ({"long_iterations": 10}, "long_iterations"),
+                      ({"n_sets": 100_000}, "n_sets"),          # ci: 8 s runs log 800 samples
+                      ({"n_sets": 801}, "n_sets"),
+                      ({"history_step": 0.004}, "history_step"),  # rounds to no logged sample: 5 equal lags
+                      # 0.015 s rounds to 2 samples: 99 lags span 198 > the 150 samples of 1.5 s
+                      ({"duration": 1.5, "history_step": 0.015, "history_lags": 100}, "history_step")]:
+        with pytest.raises(ParameterError, match=f"'{name}'"):
             P.replace(**bad)
+        with pytest.raises(ParameterError, match=f"'{name}'"):  # as `studylib run -p` gives them
+            studies.resolve(u2.STUDY, "ci", bad)
+    assert P.replace(n_sets=800).n_sets == 800
+    assert P.replace(history_lags=1, history_step=0.001).history_lags == 1, "one lag needs no step"
 
 
 @pytest.fixture(scope="module")
@@ -266,6 +277,17 @@ def short_runs(P):
     plant = Arm2RPlant()
     return Q, plant, (plant.dataset(u2.command(Q, plant), progress=False),
                       plant.dataset(u2.command(Q, plant, test=True), progress=False))
+
+
+def test_sample_count_check_uses_the_plants_arithmetic(short_runs):
+    """The validation's count is the number of samples the plant logs, before anything runs."""
+    Q, plant, (ds, ds_test) = short_runs
+    assert u2.n_steps(Q, plant.params) == len(u2.command(Q, plant)) == 1234
+    assert len(ds) == len(ds_test) == u2.run_samples(Q, plant.params) == 124
+    assert len(u2.set_indices(len(ds), 124)) == 124
+    with pytest.raises(ParameterError, match="'n_sets' \\(125\\) exceeds the 124 samples"):
+        Q.replace(n_sets=125)
+    assert u2.log_interval(plant.params) == pytest.approx(ds.t[1] - ds.t[0])
 
 
 def test_physics_metrics_on_both_runs(short_runs):

@@ -70,9 +70,26 @@ class Params(StudyParams):
         if self.record_every > self.iterations:
             raise ParameterError(f"parameter 'record_every' ({self.record_every}) must not exceed "
                                  f"'iterations' ({self.iterations})")
-        if self.history_step * (self.history_lags - 1) >= self.duration:
-            raise ParameterError("the history window (history_step · (history_lags − 1)) must be "
-                                 "shorter than 'duration'")
+        # counts against what the recorded runs give (the arm's default parameters, as the notebook's
+        # plant), before anything is simulated: the arithmetic of command(), the plant's logging and
+        # history_features()
+        arm = Arm2RParams()
+        n, dt = run_samples(self, arm), log_interval(arm)
+        if self.n_sets > n:
+            raise ParameterError(f"parameter 'n_sets' ({self.n_sets}) exceeds the {n} samples a run of "
+                                 f"'duration' = {self.duration:g} s logs (every {arm.sample_every} steps of "
+                                 f"{arm.dt:g} s); use n_sets <= {n} or a longer duration")
+        shift = history_shift(self.history_step, dt)
+        if self.history_lags > 1 and shift < 1:
+            raise ParameterError(f"parameter 'history_step' ({self.history_step:g} s) rounds to no sample at "
+                                 f"the {dt:g} s between logged samples: the history network's "
+                                 f"{self.history_lags} instants would all be the same one")
+        window = shift * (self.history_lags - 1)
+        if self.history_step * (self.history_lags - 1) >= self.duration or window >= n:
+            raise ParameterError(f"parameter 'history_step' ({self.history_step:g} s) with 'history_lags' "
+                                 f"({self.history_lags}): the history window (history_step · (history_lags − 1), "
+                                 f"{window} logged samples) must be shorter than 'duration' ({self.duration:g} s, "
+                                 f"{n} samples)")
 
 
 PROFILES = {
@@ -85,6 +102,17 @@ PROFILES = {
 def n_steps(P: StudyParams, arm: Arm2RParams) -> int:
     """Simulation steps of one run: ``duration`` in steps of the arm's ``dt``."""
     return int(round(P.duration / arm.dt))
+
+
+def run_samples(P: StudyParams, arm: Arm2RParams) -> int:
+    """Samples one run logs: the plant keeps every ``sample_every``-th of its ``n_steps`` (the first
+    included)."""
+    return len(range(0, n_steps(P, arm), arm.sample_every))
+
+
+def log_interval(arm: Arm2RParams) -> float:
+    """s between logged samples."""
+    return arm.sample_every * arm.dt
 
 
 def command(P: Params, plant: Arm2RPlant, test: bool = False) -> np.ndarray:
