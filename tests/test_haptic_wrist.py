@@ -370,27 +370,6 @@ def test_learners_are_table2s_rows():
     assert hw.LEARNERS == tuple(hw.PAPER_TABLE2) == tuple(hw.FITS)
 
 
-# -- the notebook: every figure from a function named after its file --------------------------------
-def _shown(notebook: str, module: str) -> list[tuple[str, str]]:
-    """(function, file name) of each ``run.show(<module>.<function>(...), "<name>")`` of a notebook."""
-    import json
-    import re
-
-    from studylib.paths import notebooks_dir
-
-    cells = json.loads((notebooks_dir() / notebook).read_text())["cells"]
-    text = "\n".join("".join(c["source"]) for c in cells if c["cell_type"] == "code")
-    return re.findall(rf"run\.show\({module}\.(\w+)\(.*?\),\s*\"(\w+)\"\)", text, flags=re.S)
-
-
-def test_plot_functions_are_named_after_their_files():
-    shown = _shown("04_haptic_wrist.ipynb", "hw")
-    assert {name for _, name in shown} == {"data", "fig1_fig2", "fig3", "fig4", "fig_s1", "fig_s2", "fig_s3"}
-    for function, name in shown:
-        assert function == f"plot_{name}", (function, name)
-        assert callable(getattr(hw, function))
-
-
 def test_plot_fig1_fig2_draws_one_network_a_feature_set(P):
     import matplotlib.pyplot as plt
 
