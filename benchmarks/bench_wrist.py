@@ -14,18 +14,25 @@ import time
 import numpy as np
 import torch
 
+from studylib.learners import LMMLPRegressor, MLPRegressor, RBFRegressor
+from studylib.plants.wrist import WristPlant
+from studylib.trainer import TrainConfig
+from studylib.trajectories import gaussian_targets
+
+RBF_CENTERS = 200  # k-means picks them among the samples: at least this many targets
+
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--targets", type=int, default=1000)
+    ap.add_argument("--targets", type=int, default=1000, help=f"at least {RBF_CENTERS}, the RBF's centres")
     ap.add_argument("--epochs", type=int, default=20)
     args = ap.parse_args()
+    if args.targets < RBF_CENTERS:
+        ap.error(f"--targets must be at least {RBF_CENTERS} (one arrival sample a target; the RBF net "
+                 f"picks its {RBF_CENTERS} centres among them), got {args.targets}")
+    if args.epochs < 1:
+        ap.error(f"--epochs must be at least 1, got {args.epochs}")
     torch.set_num_threads(1)
-
-    from studylib.learners import LMMLPRegressor, MLPRegressor, RBFRegressor
-    from studylib.plants.wrist import WristPlant
-    from studylib.trainer import TrainConfig
-    from studylib.trajectories import gaussian_targets
 
     plant = WristPlant()
     limits = np.asarray(plant.params.limits)
@@ -43,7 +50,7 @@ def main() -> None:
     mlp_s = time.perf_counter() - t0
     rows.append(("MLP 6-64-3, batch 32", f"{mlp_s / args.epochs:.4f} s/epoch", f"{len(X)} samples"))
     for name, model in (("LM-MLP, 10 tanh", LMMLPRegressor(hidden=10, max_epochs=200)),
-                        ("RBF, 200 k-means centres", RBFRegressor(n_centers=200))):
+                        (f"RBF, {RBF_CENTERS} k-means centres", RBFRegressor(n_centers=RBF_CENTERS))):
         t0 = time.perf_counter()
         model.fit(X, y)
         rows.append((name, f"{time.perf_counter() - t0:.2f} s to fit", f"{len(X)} samples"))
