@@ -73,6 +73,23 @@ def test_notebook_parameters_cell_is_the_params_fields_in_order():
     assert all(not c.get("outputs") for c in nb["cells"] if c["cell_type"] == "code")
 
 
+def test_notebook_chores_are_helpers_and_plots_are_named_after_their_files():
+    """Issue 18 §3: no timing blocks, save-and-show pairs or hand-computed results in the notebook;
+    each plot function is named after the file(s) the notebook saves its figure as."""
+    nb = json.loads(gi.STUDY.notebook.read_text())
+    code = ["".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code"]
+    text = "\n".join(code)
+    for chore in ("time.perf_counter", "plt.", "run.figure(", "np.", "run.summary("):
+        assert chore not in text, chore
+    assert code[-1].splitlines()[-1].startswith("run.finish(gi.claims(") and len(code[-1].splitlines()) == 1
+    plots = sorted(n for n in dir(gi.figures) if n.startswith("plot_"))
+    assert plots == ["plot_fig8_fig10", "plot_rmse_vs_sigma", "plot_rmse_vs_size"]
+    for name in ("rmse_vs_size", "rmse_vs_sigma"):
+        assert f'run.show(gi.plot_{name}(' in text and f'"{name}")' in text
+    assert '("mico", "fig8"), ("fetch", "fig10")' in text and "gi.plot_fig8_fig10(" in text
+    assert 'run.show(plots.plant_figure(mico, ' in text and 'run.show(plots.plant_figure(fetch, ' in text
+
+
 # -- data -----------------------------------------------------------------------------------------
 def _toy_dataset(n=30, dof=4, seed=0):
     rng = np.random.default_rng(seed)
@@ -267,6 +284,33 @@ def test_interrupted_sweep_resumes_with_only_the_missing_cells(P_ci, tmp_path):
     assert len(list((tmp_path / gi.NAME / "cells").glob("*.npz"))) == n + 2
 
 
+def test_the_notebooks_timings_networks_and_table3_come_from_the_package(P_ci, tmp_path):
+    P, data, cells = _toy_sweep(P_ci, tmp_path, seeds=2)
+    res = gi.run_sweep(cells, data, P, cell_fn=seeded_cell, jobs=1)
+    res = [{**r, "train_s": 1.0 + i, "infer_ms": 0.1 * (i + 1)} for i, r in enumerate(res)]
+    t = gi.sweep_timings(cells, res)
+    assert t["train_total_s"] == sum(1.0 + i for i in range(len(cells)))
+    c = cells[0]
+    name = f"mico-ik-{c['method']}-Da{c['size']}" + ("" if c["sigma"] is None else f"-s{c['sigma']:g}") + f"-seed{c['seed']}"
+    assert list(t["train_s"])[0] == name and len(t["train_s"]) == len(cells)
+    infer = gi.inference_ms(cells, res)
+    assert list(infer) == ["GAN", "Base"]  # the methods run, in METHODS' order
+    assert infer["Base"] == pytest.approx(np.median([r["infer_ms"] for c, r in zip(cells, res) if c["method"] == "Base"]))
+    assert gi.describe_inference(infer).endswith(f"(paper {gi.PAPER_INFER_MS})")
+    net = gi.net_config(P)
+    header, rows = gi.table3_rows(net)
+    assert header[0] == "task" and rows == [["IK", P.layers_ik, P.hidden, "leaky_relu", P.negative_slope],
+                                            ["ID", P.layers_id, P.hidden, "leaky_relu", P.negative_slope]]
+    assert gi.network_metrics(net) == {t: {"layers": getattr(P, f"layers_{t}"), "hidden": P.hidden,
+                                           "negative_slope": P.negative_slope} for t in gi.TASKS}
+    trajs = {"mico": [_toy_dataset(seed=k) for k in range(3)], "fetch": [_toy_dataset(seed=k) for k in range(2)]}
+    pools = gi.task_pools(trajs)
+    assert list(pools) == [(r, t) for r in gi.ROBOTS for t in gi.TASKS]
+    np.testing.assert_array_equal(pools[("fetch", "id")]["Y_test"], trajs["fetch"][-1].tau)
+    text = gi.describe_analytical({"mico": {"rmse": 0.5, "rmse_joint": [0.1, 0.2]}})
+    assert text == f"mico: analytical ID test RMSE 0.5 (paper {gi.PAPER_ANALYTICAL['mico']}); per joint 0.1, 0.2"
+
+
 # -- tables and claims --------------------------------------------------------------------------
 def test_paper_tables_are_read_as_printed():
     T = gi.paper_results()
@@ -353,6 +397,13 @@ def test_claims_hold_on_a_paper_like_table_and_fail_on_the_flipped_one():
     got = _verdicts(T, analytical=0.1)
     assert got.pop("mico_id_base_ahead") == "holds"
     assert all(v == "fails" for v in got.values()), got
+
+
+def test_claims_take_the_analytical_models_dicts_as_their_numbers():
+    T = _table(lambda s: 0.1, lambda s: 1.2, lambda m, s, sg: 0.3, lambda m, s, sg: 1.0 + OFF[m])
+    numbers = gi.claims(T, {"mico": 2.0, "fetch": 3.0})
+    dicts = gi.claims(T, {"mico": {"rmse": 2.0, "rmse_joint": [1.0]}, "fetch": {"rmse": 3.0, "rmse_joint": [1.0]}})
+    assert [(v.id, v.verdict, v.reason, v.note) for v in numbers] == [(v.id, v.verdict, v.reason, v.note) for v in dicts]
 
 
 def test_an_advantage_that_never_existed_does_not_shrink():
@@ -555,7 +606,7 @@ def test_rmse_vs_size_figure_names_the_analytical_model_once_in_its_legend(P_ci)
     import matplotlib.pyplot as plt
 
     T = _table(lambda s: 0.1, lambda s: 1.0, lambda m, s, sg: 0.3, lambda m, s, sg: 0.5, sigmas=(0.0, 0.2))
-    fig = gi.plot_sizes(T, P_ci, {"mico": {"rmse": 2.0}, "fetch": {"rmse": 3.0}})
+    fig = gi.plot_rmse_vs_size(T, P_ci, {"mico": {"rmse": 2.0}, "fetch": {"rmse": 3.0}})
     try:
         legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
         assert len(legends) == 1  # one shared legend

@@ -16,7 +16,8 @@ task arrays and data sizes, the analytical model), ``models`` (the GANs, the bas
 networks), ``sweep`` (the grid of cells, one cell's training, the sweep through
 :meth:`studylib.cache.Cache.map`, so an interrupted sweep resumes), ``search`` (Table 3's
 Hyperopt search), ``paper`` (Tables 4/5 as printed), ``tables`` (our Tables 3-5 and their
-readings), ``claims`` (the declared claims and their scoring) and ``figures``. This module holds the typed parameters, the profiles and the study's
+readings), ``claims`` (the declared claims and their scoring) and ``figures`` (each plot named
+after the file it writes). This module holds the typed parameters, the profiles and the study's
 registration, and re-exports what the notebook and the tests use.
 
 Units: q rad (Fetch q[0] m), τ N·m (Fetch τ[0] N), end-effector positions m. RMSE is in these
@@ -42,16 +43,17 @@ from .. import Study
 from .claims import (ALL_SIMILAR, ALMOST_ALL, CLAIMS, FALLING, MOST, SIMILAR, advantage, advantage_shrinks,
                      analytical_ratios, base_leads, claims, error_falls, gan_runs_ahead, gan_vs_base,
                      hidden_overfitting, sigma_choice, smallest_size_bests, spread_at_largest)
-from .data import (NAME, PARAMS, PLANTS, ROBOTS, TASKS, analytical_rmse, describe_data, make_trajectories, pools,
-                   simulate_trajectory, size_split, split_counts, task_arrays, trajectory_key, trajectory_seed)
-from .figures import COLOURS, UNITS, plot_plants, plot_sigma, plot_sizes, plot_trajectory
-from .models import BASE, GANS, METHODS, _base, _gan, net_config, train_config
+from .data import (NAME, PARAMS, PLANTS, ROBOTS, TASKS, analytical_on_test, analytical_rmse, describe_data,
+                   make_trajectories, pools, simulate_trajectory, size_split, split_counts, task_arrays, task_pools,
+                   trajectory_key, trajectory_seed)
+from .figures import COLOURS, UNITS, plot_fig8_fig10, plot_rmse_vs_sigma, plot_rmse_vs_size
+from .models import BASE, GANS, METHODS, _base, _gan, net_config, network_metrics, train_config
 from .paper import DEV_STEP, PAPER_ANALYTICAL, PAPER_INFER_MS, PAPER_TABLES, paper_results
 from .search import TABLE3, tune
 from .sweep import (CELL_CODE, CELL_FUNCTIONS, _cell_key, _from_arrays, _to_arrays, cell_arrays, cell_code_digest,
-                    cell_sigmas, grid, run_cell, run_sweep, store_pools, sweep_seeds)
-from .tables import (_label, analytical_rows, best_rmse, best_test, best_val, sigma_curve, sweep_table,
-                     table_metrics, table_rows)
+                    cell_sigmas, grid, inference_ms, run_cell, run_sweep, store_pools, sweep_seeds, sweep_timings)
+from .tables import (_label, analytical_rows, best_rmse, best_test, best_val, describe_analytical,
+                     describe_inference, sigma_curve, sweep_table, table3_rows, table_metrics, table_rows)
 
 
 @dataclass(frozen=True)
@@ -142,14 +144,15 @@ __all__ = [  # what the notebook, the tests and the benchmarks use
     "SIMILAR", "ALL_SIMILAR", "MOST", "ALMOST_ALL", "FALLING",
     # data
     "trajectory_seed", "trajectory_key", "simulate_trajectory", "make_trajectories",
-    "describe_data", "task_arrays", "pools", "split_counts", "size_split", "analytical_rmse",
+    "describe_data", "task_arrays", "pools", "task_pools", "split_counts", "size_split", "analytical_rmse",
+    "analytical_on_test",
     # models, sweep, search
-    "train_config", "net_config", "sweep_seeds", "cell_sigmas", "grid", "cell_arrays", "run_cell",
-    "cell_code_digest", "store_pools", "run_sweep", "tune",
+    "train_config", "net_config", "network_metrics", "sweep_seeds", "cell_sigmas", "grid", "cell_arrays",
+    "run_cell", "cell_code_digest", "store_pools", "run_sweep", "sweep_timings", "inference_ms", "tune",
     # tables, paper, claims, figures
-    "sweep_table", "table_metrics", "best_rmse", "best_test", "best_val", "sigma_curve", "table_rows",
-    "analytical_rows", "paper_results",
+    "sweep_table", "table_metrics", "best_rmse", "best_test", "best_val", "sigma_curve", "table3_rows",
+    "table_rows", "analytical_rows", "describe_analytical", "describe_inference", "paper_results",
     "analytical_ratios", "smallest_size_bests", "advantage", "advantage_shrinks", "spread_at_largest",
     "base_leads", "gan_vs_base", "gan_runs_ahead", "hidden_overfitting", "error_falls", "sigma_choice",
-    "plot_plants", "plot_trajectory", "plot_sizes", "plot_sigma",
+    "plot_fig8_fig10", "plot_rmse_vs_size", "plot_rmse_vs_sigma",
 ]

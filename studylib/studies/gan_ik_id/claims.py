@@ -223,7 +223,9 @@ def _means(d: dict, fmt="{:.4g}") -> str:
 def claims(T: dict, analytical: dict) -> list:
     """The verdicts of :data:`CLAIMS` on our table ``T`` (:func:`sweep_table`: one RMSE per seed
     in each cell, so every quantity is per seed and the engine gives its interval);
-    ``analytical``: {robot: the CAD model's ID test RMSE} (deterministic: one test trajectory)."""
+    ``analytical``: {robot: the CAD model's ID test RMSE} (deterministic: one test trajectory),
+    each a number or :func:`~studylib.studies.gan_ik_id.data.analytical_rmse`'s dict."""
+    analytical = {r: float(a["rmse"] if isinstance(a, dict) else a) for r, a in analytical.items()}
     n = len(_v(next(iter(T["mico"]["ik"][BASE].values()))[1]))
     seeds = f"{n} seed{'s' if n != 1 else ''}"
     out = []

@@ -110,6 +110,11 @@ def pools(trajs: list[Dataset], task: str) -> dict[str, np.ndarray]:
             "X_test": XY[-1][0], "Y_test": XY[-1][1]}
 
 
+def task_pools(trajs: dict[str, list[Dataset]]) -> dict[tuple[str, str], dict[str, np.ndarray]]:
+    """{(robot, task): :func:`pools`} for every robot of ``trajs`` and both tasks."""
+    return {(robot, task): pools(trajs[robot], task) for robot in ROBOTS if robot in trajs for task in TASKS}
+
+
 def split_counts(size: int, data_unit: int, val_fraction: float) -> tuple[int, int]:
     """(training, validation) samples of data size ``size`` (as :func:`size_split` splits them)."""
     n = int(size) * int(data_unit)
@@ -136,3 +141,8 @@ def analytical_rmse(plant, ds: Dataset) -> dict:
     against the logged torque. {"rmse": pooled, "rmse_joint": per joint} in N·m (Fetch τ[0] N)."""
     tau = plant.rne(ds.q, ds.qd, ds.qdd)
     return {"rmse": float(metrics.rmse(ds.tau, tau)), "rmse_joint": metrics.rmse(ds.tau, tau, axis=0).tolist()}
+
+
+def analytical_on_test(plants: dict, trajs: dict[str, list[Dataset]]) -> dict:
+    """{robot: :func:`analytical_rmse` of ``plants[robot]`` on the robot's test trajectory (its last)}."""
+    return {robot: analytical_rmse(plant, trajs[robot][-1]) for robot, plant in plants.items()}

@@ -1,5 +1,5 @@
-"""Study 05's figures: the two arms, Figs. 8 and 10 (one trajectory of each arm), the RMSE
-against the data size and against the generator's σ."""
+"""Study 05's figures, each named after the file the notebook saves it as: Figs. 8 and 10 (one
+trajectory of each arm), the RMSE against the data size and against the generator's σ."""
 
 from __future__ import annotations
 
@@ -16,8 +16,8 @@ COLOURS = {"BiGAN": "C0", "DualGAN": "C1", "GAN": "C2", "LSGAN": "C3", "Base": "
 UNITS = {("mico", "ik"): "rad", ("mico", "id"): "N·m", ("fetch", "ik"): "rad, m", ("fetch", "id"): "N·m, N"}
 
 
-def plot_sizes(T: dict, P: StudyParams, analytical: dict | None = None):
-    """RMSE vs data size per method: test (solid, bars from the lowest to the highest seed) and
+def plot_rmse_vs_size(T: dict, P: StudyParams, analytical: dict | None = None):
+    """rmse_vs_size: RMSE vs data size per method: test (solid, bars from the lowest to the highest seed) and
     validation (dashed), means over seeds, the GANs at the σ with the lowest mean validation RMSE
     at each size; the analytical model for the ID (dotted)."""
     fig, axes = plt.subplots(2, 2, figsize=(10, 7))
@@ -55,8 +55,8 @@ def plot_sizes(T: dict, P: StudyParams, analytical: dict | None = None):
     return fig
 
 
-def plot_sigma(T: dict):
-    """Test RMSE (averaged over sizes and seeds) against σ for each GAN (a single marker where a
+def plot_rmse_vs_sigma(T: dict):
+    """rmse_vs_sigma: test RMSE (averaged over sizes and seeds) against σ for each GAN (a single marker where a
     method ran at one σ); the baseline's as a line."""
     fig, axes = plt.subplots(1, 4, figsize=(13, 3.2))
     for ax, (robot, task) in zip(axes, [(r, t) for r in ROBOTS for t in TASKS]):
@@ -74,8 +74,9 @@ def plot_sigma(T: dict):
     return fig
 
 
-def plot_trajectory(ds: Dataset, robot: str):
-    """Figs. 8/10: one post-processed trajectory (joint positions, velocities, torques, end-effector)."""
+def plot_fig8_fig10(ds: Dataset, robot: str):
+    """Fig. 8 (``robot`` "mico") or Fig. 10 ("fetch"): one post-processed trajectory (joint
+    positions, velocities, torques, end-effector)."""
     fig, axes = plt.subplots(4, 1, figsize=(9, 8), sharex=True)
     t = ds.t - ds.t[0]
     for ax, arr, lab in zip(axes, (ds.q, ds.qd, ds.tau, ds.extras["ee"]),
@@ -88,15 +89,5 @@ def plot_trajectory(ds: Dataset, robot: str):
     axes[-1].set_xlabel("t (s)")
     fig.suptitle(f"{robot.upper()}: one trajectory after trimming, moving average and downsampling "
                  f"({len(ds)} samples)")
-    fig.tight_layout()
-    return fig
-
-
-def plot_plants(images: dict):
-    fig, axes = plt.subplots(1, len(images), figsize=(5 * len(images), 3.8))
-    for ax, (name, img) in zip(np.atleast_1d(axes), images.items()):
-        ax.imshow(img)
-        ax.axis("off")
-        ax.set_title(name)
     fig.tight_layout()
     return fig

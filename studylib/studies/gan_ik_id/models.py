@@ -51,3 +51,9 @@ def net_config(P: StudyParams, tuned: dict | None = None) -> dict:
             layers=P.layers_ik if task == "ik" else P.layers_id, hidden=P.hidden, activation="leaky_relu",
             negative_slope=P.negative_slope))
     return net
+
+
+def network_metrics(net: dict) -> dict:
+    """Each task's network for results.json: {task: {layers, hidden, negative_slope}} (the
+    activation, a string, is in Table 3)."""
+    return {task: {k: v for k, v in net[task].items() if k != "activation"} for task in TASKS}

@@ -17,6 +17,7 @@ from ...cache import Cache, array_digest, code_digest
 from ...params import StudyParams
 from .data import NAME, ROBOTS, TASKS, size_split, split_counts
 from .models import BASE, METHODS, _base, _gan, net_config, train_config
+from .tables import _label
 
 
 def sweep_seeds(P: StudyParams) -> tuple[int, ...]:
@@ -166,3 +167,18 @@ def run_sweep(cells: list[dict], data: dict, P: StudyParams, cell_fn=run_cell, j
              for c, sp in zip(cells, splits)]
     return cache.map(f"{NAME}/cells", keys, cell_fn, items, jobs=jobs, scheduler=scheduler,
                      desc="sweep cells" if P.progress else None, encode=_to_arrays, decode=_from_arrays)
+
+
+def sweep_timings(cells: list[dict], results: list[dict]) -> dict:
+    """The sweep's training times for results.json's timings: ``train_s`` {cell: s} and
+    ``train_total_s`` (the sweep's training work, stored cells included)."""
+    return {"train_s": {f"{c['robot']}-{c['task']}-{c['method']}-{_label((c['size'], c['sigma']))}-seed{c['seed']}":
+                      r["train_s"] for c, r in zip(cells, results)},
+            "train_total_s": sum(r["train_s"] for r in results)}
+
+
+def inference_ms(cells: list[dict], results: list[dict]) -> dict:
+    """{method: the median over its cells of one prediction's ms} (section 4.3's inference time;
+    wall clock, so it belongs to timings), in the order of :data:`METHODS`."""
+    return {m: float(np.median([r["infer_ms"] for c, r in zip(cells, results) if c["method"] == m]))
+            for m in METHODS if any(c["method"] == m for c in cells)}

@@ -1,6 +1,6 @@
 """Study 05's tables: our Tables 4/5 from the sweep's results (one RMSE per seed in every cell),
 their entries for results.json, the readings every claim and figure shares (the best RMSE over
-cells, the sizes and σ of a table), and the rows of Tables 4, 5 and of the analytical model."""
+cells, the sizes and σ of a table), and the rows of Tables 3, 4, 5 and of the analytical model."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 
 from .data import ROBOTS, TASKS
 from .models import BASE, GANS
-from .paper import DEV_STEP, PAPER_ANALYTICAL, paper_results
+from .paper import DEV_STEP, PAPER_ANALYTICAL, PAPER_INFER_MS, paper_results
 
 
 def sweep_table(cells: list[dict], results: list[dict]) -> dict:
@@ -96,6 +96,13 @@ def _fmt(v) -> str:
     return f"{m:.3g}" if np.isfinite(m) else ""
 
 
+def table3_rows(net: dict):
+    """Header and rows of Table 3: the network of each task (layers, units, activation, slope)."""
+    return (["task", "hidden layers", "units", "activation", "LeakyReLU slope"],
+            [[t.upper(), net[t]["layers"], net[t]["hidden"], net[t]["activation"], net[t]["negative_slope"]]
+             for t in TASKS])
+
+
 def table_rows(T: dict, robot: str, paper: dict | None = None):
     """Header and rows of Table 4 (MICO) / 5 (Fetch): per task and "Da#-Dev#", validation and
     test RMSE of each method, ours (the mean over seeds) with the paper's in brackets; the baseline
@@ -133,3 +140,16 @@ def analytical_rows(analytical: dict, T: dict):
         rows.append([robot.upper(), round(analytical[robot]["rmse"], 4), PAPER_ANALYTICAL[robot]]
                     + [_fmt(best[m]) for m in (*GANS, BASE)])
     return (["robot", "analytical (ours)", "analytical (paper)"] + [f"best {m}" for m in (*GANS, BASE)]), rows
+
+
+def describe_analytical(analytical: dict) -> str:
+    """One line a robot: the analytical model's ID test RMSE (the paper's beside it) and per joint."""
+    return "\n".join(f"{robot}: analytical ID test RMSE {a['rmse']:.4g} (paper {PAPER_ANALYTICAL[robot]}); per joint "
+                     + ", ".join(f"{v:.3g}" for v in a["rmse_joint"]) for robot, a in analytical.items())
+
+
+def describe_inference(infer: dict) -> str:
+    """The median ms of one prediction per method (:func:`~studylib.studies.gan_ik_id.sweep.inference_ms`)
+    beside the paper's."""
+    return ("median ms per prediction: " + ", ".join(f"{m} {v:.3f}" for m, v in infer.items())
+            + f" (paper {PAPER_INFER_MS})")
