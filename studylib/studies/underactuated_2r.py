@@ -35,6 +35,7 @@ from ..params import ParameterError, StudyParams, bounded
 from ..plants.arm2r import Arm2RModel, Arm2RParams, Arm2RPlant, link_inertials, square_command
 from ..progress import tqdm
 from ..results import markdown_table
+from ..seeds import child_stream
 from . import Study
 
 NAME = "03_underactuated_2r"
@@ -301,13 +302,17 @@ def train(X, y, P: Params, desc: str = "delta rule", iterations: int | None = No
           checkpoints=()) -> Fit:
     """Scale each channel, then run the delta rule for ``iterations`` (default ``P.iterations``)
     per-pattern updates on ``n_seeds`` networks at once; each network sweeps the sets in its own
-    shuffled order. Copies of the weights are kept after each iteration count in ``checkpoints``."""
+    shuffled order. Copies of the weights are kept after each iteration count in ``checkpoints``.
+
+    The initial weights come from ``default_rng(P.seed)`` (``Net.init``), the orders from the seed's
+    stream named "presentation order" (``studylib.seeds.child_stream``); both networks of the study
+    (time and history inputs) are trained from the same seed, hence the same orders."""
     xs = MinMax.fit(X, *P.scale)
     ys = MinMax.fit(np.asarray(y).reshape(-1, 1), *P.scale)
     Xs, ds = xs.transform(X), ys.transform(np.asarray(y).reshape(-1, 1))[:, 0]
     n, S = len(Xs), P.n_seeds
     net = Net.init(Xs.shape[1], P.hidden, S, P.init_range, P.seed)
-    rng = np.random.default_rng(P.seed + 1)
+    rng = child_stream(P.seed, "presentation order")
     span = P.scale[1] - P.scale[0]
     curve_it, curve = [0], [abs_error_pct(ds, net.predict(Xs), span)]
     order = np.empty((S, 0), dtype=int)
