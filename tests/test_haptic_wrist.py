@@ -46,6 +46,18 @@ def test_split_partitions(P):
     assert (len(s.train), len(s.val), len(s.test)) == (700, 150, 150)
 
 
+def test_split_has_a_stream_of_its_own(P):
+    """The split is drawn from the seed's stream named "split", not from default_rng(seed), whose
+    bits drew the targets."""
+    from studylib.seeds import child_seed
+    from studylib.trainer import split_indices
+
+    s = hw.split(240, P)
+    named = split_indices(240, P.split, seed=child_seed(P.seed, "split"))
+    assert all(np.array_equal(a, b) for a, b in zip((s.train, s.val, s.test), named))
+    assert not np.array_equal(s.train, split_indices(240, P.split, seed=P.seed)[0])
+
+
 def _ds(n=40):
     """n arrival samples (phase 0, q̇ ≈ 0) interleaved with n motion samples (phase 1)."""
     rng = np.random.default_rng(0)

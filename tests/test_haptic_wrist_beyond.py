@@ -8,6 +8,7 @@ import pytest
 from studylib import studies
 from studylib.plants import Dataset
 from studylib.plants.wrist import WristPlant
+from studylib.seeds import child_stream
 from studylib.studies import haptic_wrist as hw
 
 
@@ -72,8 +73,11 @@ def test_noise_stream_is_not_the_targets_stream(P, plant):
     """The targets come from default_rng(seed); noise drawn from that stream would be a function
     of q (a learner could then fit the 'noise')."""
     T = hw.make_targets(P, plant)
-    z = hw._stream(P, 2, 0).normal(size=T.shape)
+    z = child_stream(P.seed, "effort noise", 0).normal(size=T.shape)
     assert abs(np.corrcoef(z.ravel(), T.ravel())[0, 1]) < 0.2
+    T_std = T / (P.sigma_fraction * np.asarray(plant.params.limits))  # the targets' own N(0, 1) draws (clipped)
+    same = np.random.default_rng(P.seed).normal(size=T.shape)
+    assert abs(np.corrcoef(same.ravel(), T_std.ravel())[0, 1]) > 0.9, "the check has teeth"
 
 
 # -- reference trajectory ----------------------------------------------------------------------

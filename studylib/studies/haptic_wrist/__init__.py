@@ -26,8 +26,8 @@ from .. import Study
 from .claims import (CLAIMS, CLEARLY_WORSE, CLOSE_GAP, ERROR_FACTOR, FF_GAIN, GRAVITY_LIKE, MOTION_GAIN,
                      NOISE_CRITERIA, ONE_SEED, PAPER_TABLE1, PAPER_TABLE2, SAME_WITHIN, claims, closed_loop_claims,
                      learner_verdicts, levels_text, noise_summary, noise_verdict, noise_verdicts, paper_claims)
-from .data import (CONTRAST, FEATURES, NAME, Split, _stream, arrival, describe_plant, make_dataset, make_targets,
-                   motion, save_json_log, split, zscore)
+from .data import (CONTRAST, FEATURES, NAME, Split, arrival, describe_plant, make_dataset, make_targets, motion,
+                   save_json_log, split, zscore)
 from .evaluation import (CONTROLLERS, TRACK_MODELS, closed_loop, effort_decomposition, effort_decompositions,
                          noise_sweep, periodic_derivative, reference_trajectory, tracking_gains)
 from .figures import (closed_loop_rows, contrast_rows, noise_rows, plot_data, plot_explanation, plot_fig1_fig2,

@@ -1,6 +1,11 @@
 """Study 04's data (report §IV.A): the Gaussian joint targets, the simulated log of the wrist and
-its arrival and motion samples, the paper's normalisation (eq. 3) and split, the JSON log, the
-plant's description, and the random streams of the study's other draws."""
+its arrival and motion samples, the paper's normalisation (eq. 3) and split, the JSON log and the
+plant's description.
+
+Random draws: the targets take ``default_rng(seed)`` itself (and the plant ``seed`` for the instant
+of each motion sample); every other draw of the study has a stream of its own, named by what it is
+for (``studylib.seeds``): "split" here, "closed-loop reference" and "effort noise" (with the
+level's index) in ``evaluation``. The learners' seeds are the list seed, seed + 1, ... (``seeds_of``)."""
 
 from __future__ import annotations
 
@@ -13,6 +18,7 @@ from ...params import StudyParams
 from ...plants import Dataset
 from ...plants.wrist import WristPlant
 from ...results import markdown_table
+from ...seeds import child_seed
 from ...trainer import split_indices
 from ...trajectories import gaussian_targets
 
@@ -66,7 +72,9 @@ class Split:
 
 
 def split(n: int, P: StudyParams) -> Split:
-    return Split(*split_indices(n, tuple(P.split), seed=P.seed))
+    """The train/validation/test partition of ``n`` samples (its own stream: with ``default_rng(seed)``
+    it would be drawn from the bits that drew the targets)."""
+    return Split(*split_indices(n, tuple(P.split), seed=child_seed(P.seed, "split")))
 
 
 def save_json_log(ds: Dataset, P: StudyParams):
@@ -83,8 +91,3 @@ def describe_plant(plant: WristPlant) -> str:
             for i, (lo, hi, b, fc) in enumerate(zip(-np.asarray(p.limits), p.limits, p.b, p.fc))]
     return markdown_table(("joint", "limits", "viscous b (N·m·s/rad)", "Coulomb Fc (N·m)"), rows)
 
-
-def _stream(P: StudyParams, *key: int) -> np.random.Generator:
-    """A random stream of its own for each use (the targets take ``default_rng(seed)`` itself: an
-    effort noise drawn from that same stream would equal the targets, i.e. be a function of q)."""
-    return np.random.default_rng(np.random.SeedSequence(P.seed, spawn_key=(4,) + key))

@@ -10,8 +10,9 @@ from ... import control, metrics
 from ...params import StudyParams
 from ...plants import Dataset
 from ...plants.wrist import WristPlant
+from ...seeds import child_stream
 from ...trajectories import Trajectory, scale_to, smooth_random
-from .data import CONTRAST, FEATURES, _stream, arrival, motion, split, zscore
+from .data import CONTRAST, FEATURES, arrival, motion, split, zscore
 from .models import FITS, LEARNERS, feedforward, fit_feedforward, mean_over_seeds, seeds_of
 
 
@@ -66,7 +67,7 @@ def reference_trajectory(P: StudyParams, plant: WristPlant) -> Trajectory:
     dt = plant.params.dt
     N = int(round(P.track_duration / dt))
     t = np.arange(N) * dt
-    f = smooth_random(t, P.track_wavelength, length=N * dt, n_channels=3, rng=_stream(P, 1))
+    f = smooth_random(t, P.track_wavelength, length=N * dt, n_channels=3, rng=child_stream(P.seed, "closed-loop reference"))
     q = scale_to(f, 1.0) * P.track_amplitude * np.asarray(plant.params.limits)
     qd = periodic_derivative(q, N * dt)
     return Trajectory(t=t, q=q, qd=qd, qdd=periodic_derivative(qd, N * dt))
@@ -144,7 +145,7 @@ def noise_sweep(ds: Dataset, P: StudyParams, plant: WristPlant) -> dict:
     s = split(len(ds), P)
     levels = []
     for i, std in enumerate(P.noise_effort_std):
-        dm = plant.measure(ds, P.noise_counts_per_rev, std, _stream(P, 2, i))
+        dm = plant.measure(ds, P.noise_counts_per_rev, std, child_stream(P.seed, "effort noise", i))
         X = zscore(dm.features(FEATURES["q,dq"]))
         row = {}
         for label in LEARNERS:
