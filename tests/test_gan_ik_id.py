@@ -41,12 +41,71 @@ def test_profiles_resolve_and_bad_sizes_are_refused():
         studies.resolve(gi.STUDY, "default", {"sizes": (1, 7)})
     with pytest.raises(ParameterError, match="repeat"):
         studies.resolve(gi.STUDY, "default", {"sigmas": (0.2, 0.2)})
-    with pytest.raises(ParameterError, match="empty"):
+    with pytest.raises(ParameterError, match="'sizes' must have at least 1 value"):
         studies.resolve(gi.STUDY, "default", {"sizes": ()})
     with pytest.raises(ParameterError, match="main_sigma"):
         studies.resolve(gi.STUDY, "default", {"main_sigma": 0.4})
     with pytest.raises(ParameterError, match="sigma_sweep"):
         studies.resolve(gi.STUDY, "default", {"sigma_sweep": ("fetch/id/Base",)})  # the baseline has no σ
+
+
+# the default profile keeps 192,000 samples of a MICO and 18,800 of a Fetch trajectory after trimming
+# (50 waypoints, trim_s 4): the most that mico_samples / fetch_samples / window may ask for
+BAD_VALUES = [
+    ({"sizes": ()}, "sizes"), ({"sigmas": ()}, "sigmas"),                      # empty
+    ({"sizes": (0, 1)}, r"sizes\[0\]"), ({"sizes": (1, 1001)}, r"sizes\[1\]"),  # out of range
+    ({"sigmas": (-0.2, 0.2)}, r"sigmas\[0\]"), ({"sigmas": (0.2, 10.5)}, r"sigmas\[1\]"),
+    ({"sizes": (1, 1)}, "'sizes'.*repeat"), ({"sigmas": (0.2, 0.2)}, "'sigmas'.*repeat"),
+    ({"sizes": (1, 7)}, "'sizes'.*training pool"),                             # beyond the Fetch pool
+    ({"sigma_sweep": ("",)}, "'sigma_sweep'"), ({"sigma_sweep": ("fetch/id/Base",)}, "'sigma_sweep'"),
+    ({"main_sigma": 0.4}, "'main_sigma'"),
+    ({"mico_samples": 192_001}, "'mico_samples'.*192,000"),                    # one more than the waypoints give
+    ({"fetch_samples": 18_801}, "'fetch_samples'.*18,800"),
+    ({"fetch_waypoints": 2}, "'fetch_samples'.*fetch_waypoints = 2"),          # one segment, all of it trimmed
+    ({"trim_s": 5_000.0}, "'mico_samples'.*trim_s = 5000"),
+    ({"window": 18_801}, "'window'.*18,800"),
+    ({"data_unit": 10, "val_fraction": 0.01}, "'data_unit'.*0 validation"),     # Da1: 10 samples, none validate
+]
+
+
+@pytest.mark.parametrize("bad,named", BAD_VALUES, ids=[",".join(b) for b, _ in BAD_VALUES])
+def test_each_bad_value_is_refused_before_any_compute_naming_its_parameter(bad, named):
+    with pytest.raises(ParameterError, match=named):
+        studies.resolve(gi.STUDY, "default", bad)
+
+
+def test_the_limits_themselves_are_accepted():
+    """What the waypoints give is accepted to the sample (the same arithmetic as the simulation),
+    and an empty sigma_sweep is a valid grid: every GAN at main_sigma."""
+    P = studies.resolve(gi.STUDY, "default", {"mico_samples": 192_000, "fetch_samples": 18_800,
+                                                "window": 18_800, "sizes": (1, 2), "sigma_sweep": ()})
+    assert (P.mico_samples, P.fetch_samples) == (192_000, 18_800)
+    assert {gi.trajectory_samples(r, 50, 4.0) for r in gi.ROBOTS} == {192_000, 18_800}
+    assert {c["sigma"] for c in gi.grid(P) if c["method"] != gi.BASE} == {P.main_sigma}
+    assert studies.resolve(gi.STUDY, "default", {"sizes": (1, 600), "data_unit": 10}).sizes == (1, 600)  # = the pool
+    assert studies.resolve(gi.STUDY, "default", {"sigmas": (0.0, 10.0), "main_sigma": 10.0}).sigmas == (0.0, 10.0)
+
+
+def test_the_command_line_exits_2_on_an_empty_sizes_and_writes_nothing(tmp_path, capsys):
+    from studylib import cli
+
+    out = tmp_path / "out"
+    code = cli.main(["run", "05_gan_ik_id", "--profile", "ci", "--out", str(out), "--data-dir", str(tmp_path / "d"),
+                     "-p", "sizes=()"])
+    assert code == 2 and "'sizes'" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())
+
+
+def test_the_sample_arithmetic_is_the_simulations():
+    """recorded_times and trajectory_samples say what a simulation records and keeps, sample for
+    sample, without simulating (bisection on the same times: no memory for long trajectories)."""
+    rng = np.random.default_rng(0)
+    for robot in gi.ROBOTS:
+        for n in (2, 3, 7, 50):
+            for trim in [0.0, 0.002, 1.0, 3.9975, 4.0, 4.0025, 8.0, 12.0, *rng.uniform(0, 30, 10)]:
+                assert gi.trajectory_samples(robot, n, trim) == gi.trimmed_count(
+                    gi.recorded_times(gi.PARAMS[robot](), n), trim), (robot, n, trim)
+    assert gi.trajectory_samples("mico", 100_000, 4.0) == 399_992_000  # 4e8 samples, counted not built
 
 
 def test_default_trains_every_kept_cell_with_three_seeds_and_keeps_what_the_claims_read():
@@ -128,6 +187,8 @@ def test_analytical_model_is_exact_on_nominal_torques_and_misses_the_real_arm():
     plant = MicoPlant()
     try:
         ds = plant.dataset(3, seed=5, progress=False)
+        np.testing.assert_array_equal(ds.t, gi.recorded_times(plant.params, 3))  # the validation's arithmetic
+        assert gi.trajectory_samples("mico", 3, 1.5) == gi.trimmed_count(ds.t, 1.5) == len(ds) - 2 * 750
         sl = slice(0, len(ds), 5)
         ds = ds.select(np.arange(len(ds))[sl])
         nominal = Dataset(t=ds.t, q=ds.q, qd=ds.qd, qdd=ds.qdd, tau=plant.rne(ds.q, ds.qd, ds.qdd))
@@ -515,8 +576,10 @@ def test_trajectories_are_simulated_post_processed_and_cached(P_ci, tmp_path, mo
             for k, v in a.to_arrays().items():
                 np.testing.assert_array_equal(v, b.to_arrays()[k])
     assert len(list((tmp_path / gi.NAME / "fetch").glob("*.npz"))) == 2
-    with pytest.raises(ValueError, match="add waypoints"):
+    calls.clear()
+    with pytest.raises(ParameterError, match="'mico_samples'.*add waypoints"):  # refused before simulating
         gi.make_trajectories(P.replace(mico_samples=100_000), robots=("mico",), jobs=1)
+    assert calls == []
 
 
 def test_table3_search_picks_the_lowest_summed_validation_error(P_ci, tmp_path):

@@ -44,8 +44,8 @@ from .claims import (ALL_SIMILAR, ALMOST_ALL, CLAIMS, FALLING, MOST, SIMILAR, ad
                      analytical_ratios, base_leads, claims, error_falls, gan_runs_ahead, gan_vs_base,
                      hidden_overfitting, sigma_choice, smallest_size_bests, spread_at_largest)
 from .data import (NAME, PARAMS, PLANTS, ROBOTS, TASKS, analytical_on_test, analytical_rmse, describe_data,
-                   make_trajectories, pools, simulate_trajectory, size_split, split_counts, task_arrays, task_pools,
-                   trajectory_key, trajectory_seed)
+                   make_trajectories, pools, recorded_times, simulate_trajectory, size_split, split_counts,
+                   task_arrays, task_pools, trajectory_key, trajectory_samples, trajectory_seed, trimmed_count)
 from .figures import COLOURS, UNITS, plot_fig8_fig10, plot_rmse_vs_sigma, plot_rmse_vs_size
 from .models import BASE, GANS, METHODS, _base, _gan, net_config, network_metrics, train_config
 from .paper import DEV_STEP, PAPER_ANALYTICAL, PAPER_INFER_MS, PAPER_TABLES, paper_results
@@ -69,10 +69,10 @@ class Params(StudyParams):
     window: int = bounded(1, 100_000)               # moving-average window, raw samples (paper: 50)
     # the sweep (Tables 4, 5)
     data_unit: int = bounded(10, 10_000_000)        # samples of "Da1" (paper: 10,000)
-    sizes: tuple[int, ...] = bounded(1, 1000)       # data sizes in units, "Da#" (paper: 1..6)
-    sigmas: tuple[float, ...] = bounded(0, 10)         # generator deviations σ, standardised units (paper: 0, .2, .4, .6)
+    sizes: tuple[int, ...] = bounded(1, 1000, min_length=1)    # data sizes in units, "Da#" (paper: 1..6)
+    sigmas: tuple[float, ...] = bounded(0, 10, min_length=1)   # generator deviations σ, standardised units (paper: 0, .2, .4, .6)
     main_sigma: float = bounded(0, 10)              # the σ of every GAN cell outside sigma_sweep (one of sigmas)
-    sigma_sweep: tuple[str, ...]                    # "robot/task/method" patterns (fnmatch) run at every σ of sigmas
+    sigma_sweep: tuple[str, ...]                    # "robot/task/method" patterns (fnmatch) run at every σ of sigmas; () = none
     seeds: int = bounded(1, 1000)                   # seeds per cell: seed, seed + 1, ... (the paper: one run a cell)
     val_fraction: float = bounded(0, 1, lo_open=True, hi_open=True)  # paper: 0.2
     # networks (section 4.3, Table 3)
@@ -87,8 +87,12 @@ class Params(StudyParams):
     tune_evals: int = bounded(0, 100_000)           # Hyperopt TPE trials per task over Table 3's space; 0: its final choices
 
     def check(self):
-        if not self.sizes or not self.sigmas:
-            raise ParameterError(f"parameters 'sizes' {self.sizes} and 'sigmas' {self.sigmas} must not be empty")
+        # the sequences: sizes and sigmas non-empty and in range (their bounds), without repeats;
+        # sigma_sweep may be empty (every GAN at main_sigma), each pattern must name something
+        for name in ("sizes", "sigmas"):
+            values = getattr(self, name)
+            if len(set(values)) != len(values):
+                raise ParameterError(f"parameter {name!r} {values} must not repeat values")
         if self.main_sigma not in self.sigmas:
             raise ParameterError(f"parameter 'main_sigma' {self.main_sigma:g} must be one of 'sigmas' {self.sigmas}")
         combos = [f"{r}/{t}/{m}" for r in ROBOTS for t in TASKS for m in GANS]
@@ -98,6 +102,17 @@ class Params(StudyParams):
                                      f"(e.g. 'fetch/id/GAN', 'mico/*/*', '*')")
         if self.seed + self.seeds - 1 > 2**32 - 1:
             raise ParameterError("parameters 'seed' + 'seeds' - 1 must stay below 2**32")
+        # the samples: what the waypoints give after trimming (the arithmetic the simulation
+        # and its post-processing use, data.trajectory_samples), before anything is simulated
+        for robot in ROBOTS:
+            n_wp, n = getattr(self, f"{robot}_waypoints"), getattr(self, f"{robot}_samples")
+            kept = trajectory_samples(robot, n_wp, self.trim_s)
+            if kept < max(n, self.window):
+                name, asked = (f"{robot}_samples", n) if n >= self.window else ("window", self.window)
+                raise ParameterError(
+                    f"parameter {name!r} asks for {asked:,} samples of a {robot} trajectory, but "
+                    f"{robot}_waypoints = {n_wp:,} waypoints give {kept:,} after dropping trim_s = {self.trim_s:g} s "
+                    f"at each end: add waypoints, trim less or ask for fewer")
         for robot in ROBOTS:
             n_traj, n = getattr(self, f"{robot}_trajectories"), getattr(self, f"{robot}_samples")
             pool = (n_traj - 1) * n
@@ -105,10 +120,11 @@ class Params(StudyParams):
                 raise ParameterError(
                     f"parameter 'sizes' asks up to {max(self.sizes)} × data_unit = {max(self.sizes) * self.data_unit} "
                     f"samples, more than the {robot} training pool ({n_traj - 1} trajectories × {n} samples = {pool})")
-        if len(set(self.sizes)) != len(self.sizes) or len(set(self.sigmas)) != len(self.sigmas):
-            raise ParameterError(f"parameters 'sizes' {self.sizes} and 'sigmas' {self.sigmas} must not repeat values")
-        if int(self.data_unit * min(self.sizes) * (1 - self.val_fraction)) < 2:
-            raise ParameterError("parameter 'data_unit' leaves fewer than 2 training samples at the smallest size")
+        n_train, n_val = split_counts(min(self.sizes), self.data_unit, self.val_fraction)
+        if n_train < 2 or n_val < 1:
+            raise ParameterError(f"parameter 'data_unit' {self.data_unit} leaves {n_train} training and {n_val} "
+                                 f"validation samples at the smallest size (val_fraction {self.val_fraction:g}); "
+                                 f"need at least 2 and 1")
 
 
 PROFILES = {
@@ -143,9 +159,9 @@ __all__ = [  # what the notebook, the tests and the benchmarks use
     "CELL_FUNCTIONS", "PAPER_TABLES", "PAPER_ANALYTICAL", "PAPER_INFER_MS", "COLOURS", "UNITS",
     "SIMILAR", "ALL_SIMILAR", "MOST", "ALMOST_ALL", "FALLING",
     # data
-    "trajectory_seed", "trajectory_key", "simulate_trajectory", "make_trajectories",
-    "describe_data", "task_arrays", "pools", "task_pools", "split_counts", "size_split", "analytical_rmse",
-    "analytical_on_test",
+    "recorded_times", "trimmed_count", "trajectory_samples", "trajectory_seed", "trajectory_key",
+    "simulate_trajectory", "make_trajectories", "describe_data", "task_arrays", "pools", "task_pools",
+    "split_counts", "size_split", "analytical_rmse", "analytical_on_test",
     # models, sweep, search
     "train_config", "net_config", "network_metrics", "sweep_seeds", "cell_sigmas", "grid", "cell_arrays",
     "run_cell", "cell_code_digest", "store_pools", "run_sweep", "sweep_timings", "inference_ms", "tune",

@@ -1,9 +1,11 @@
 """Study 05's data (sections 4.1-4.2, Figs. 8 and 10): the simulated trajectories of both arms
-(each one a task of the shared cached map, :meth:`studylib.cache.Cache.map`), the task arrays
+(each one a task of the shared cached map, :meth:`studylib.cache.Cache.map`), the sample
+arithmetic that validates the requested sample counts before anything runs, the task arrays
 (IK and ID) and their pools, the data sizes "Da#", and the analytical (CAD) model."""
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import asdict
 
 import numpy as np
@@ -22,6 +24,45 @@ TASKS = ("ik", "id")
 
 PLANTS = {"mico": MicoPlant, "fetch": FetchPlant}
 PARAMS = {"mico": MicoParams, "fetch": FetchParams}
+
+
+# -- the sample arithmetic (what a trajectory of n waypoints gives, without simulating it) ----------
+def _recording(plant_params, n_waypoints: int) -> tuple[int, int, float]:
+    """(samples, record_every, dt) of the recording of ``n_waypoints`` waypoints, as
+    ``arms._DHArm.track`` records it: ``segment_time / dt`` steps a segment over
+    ``n_waypoints - 1`` segments, a sample every ``record_every`` steps from step 0 at t = 0,
+    sample ``i`` at t = (i · record_every) · dt."""
+    dt, every = float(plant_params.dt), int(plant_params.record_every)
+    K = int(round(plant_params.segment_time / dt))
+    return len(range(0, (int(n_waypoints) - 1) * K, every)), every, dt
+
+
+def recorded_times(plant_params, n_waypoints: int) -> np.ndarray:
+    """The sample times (s) of that recording (:func:`_recording`), as ``track`` computes them."""
+    n, every, dt = _recording(plant_params, n_waypoints)
+    return np.arange(n) * every * dt
+
+
+def trimmed_count(t: np.ndarray, trim_s: float) -> int:
+    """Samples of a recording at times ``t`` that dropping ``trim_s`` s at each end keeps (the
+    selection of :func:`studylib.plants.arms.postprocess`)."""
+    t = np.asarray(t)
+    if not len(t):
+        return 0
+    return int(np.sum((t >= t[0] + trim_s) & (t <= t[-1] - trim_s)))
+
+
+def trajectory_samples(robot: str, n_waypoints: int, trim_s: float) -> int:
+    """Samples a ``robot`` trajectory of ``n_waypoints`` waypoints keeps after trimming ``trim_s``
+    s at each end: the most that :func:`simulate_trajectory` can post-process it to. The count of
+    :func:`trimmed_count` on :func:`recorded_times`, found by bisection on the same sample times
+    (the same floating-point products), so that checking a long trajectory costs no memory."""
+    n, every, dt = _recording(PARAMS[robot](), n_waypoints)
+    if not n:
+        return 0
+    t = lambda i: (i * every) * dt  # noqa: E731  (sample i's time, as numpy computes it in track)
+    lo, hi = t(0) + trim_s, t(n - 1) - trim_s
+    return max(0, bisect.bisect_right(range(n), hi, key=t) - bisect.bisect_left(range(n), lo, key=t))
 
 
 # -- the trajectories -------------------------------------------------------------------------------
@@ -45,7 +86,7 @@ def simulate_trajectory(job: dict) -> Dataset:
     plant = PLANTS[job["robot"]](PARAMS[job["robot"]]())  # the parameters trajectory_key names
     try:
         raw = plant.dataset(job["n_waypoints"], seed=job["seed"], progress=job["progress"])
-        kept = int(np.sum((raw.t >= raw.t[0] + job["trim_s"]) & (raw.t <= raw.t[-1] - job["trim_s"])))
+        kept = trimmed_count(raw.t, job["trim_s"])
         if kept < job["n_samples"]:
             raise ValueError(f"{job['robot']}: {job['n_waypoints']} waypoints give {kept} samples after "
                              f"trimming, fewer than the {job['n_samples']} asked; add waypoints")
