@@ -12,6 +12,7 @@ from studylib.cache import Cache, array_digest
 from studylib.dataset import Dataset
 from studylib.params import ParameterError
 from studylib.plants.arms import MicoPlant
+from studylib.seeds import child_seed
 from studylib.studies import gan_ik_id as gi
 
 
@@ -170,6 +171,17 @@ def test_task_arrays_drop_the_last_roll_from_ik_and_stack_the_state_for_id():
     pool = gi.pools(trajs, "id")
     assert pool["X_pool"].shape == (60, 12) and pool["X_test"].shape == (30, 12)
     np.testing.assert_array_equal(pool["Y_test"], trajs[-1].tau)  # the last trajectory tests
+
+
+def test_trajectory_seeds_are_named_child_streams_of_the_seed(P_ci):
+    """Issue 18: no seed arithmetic (it was 1000 * seed + 500 * fetch + k: MICO trajectory 500
+    and Fetch trajectory 0 shared a seed, and seed 0's MICO trajectory 0 drew from
+    default_rng(0), the stream that splits the data of training seed 0)."""
+    P = P_ci.replace(seed=3)
+    assert gi.trajectory_seed(P, "mico", 2) == child_seed(3, "trajectory", "mico", 2)
+    seeds = {gi.trajectory_seed(P, r, k) for r in gi.ROBOTS for k in range(600)}
+    assert len(seeds) == 1200 and not seeds & set(range(10_000))
+    assert gi.trajectory_seed(P_ci.replace(seed=4), "mico", 2) not in seeds
 
 
 def test_data_sizes_are_nested_and_split_80_20():

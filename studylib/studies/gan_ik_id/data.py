@@ -17,6 +17,7 @@ from ...params import StudyParams
 from ...plants import arms
 from ...plants.arms import FetchParams, FetchPlant, MicoParams, MicoPlant, postprocess
 from ...results import markdown_table
+from ...seeds import child_seed
 
 NAME = "05_gan_ik_id"
 ROBOTS = ("mico", "fetch")
@@ -67,8 +68,10 @@ def trajectory_samples(robot: str, n_waypoints: int, trim_s: float) -> int:
 
 # -- the trajectories -------------------------------------------------------------------------------
 def trajectory_seed(P: StudyParams, robot: str, k: int) -> int:
-    """The seed of trajectory ``k`` of ``robot`` (distinct per robot and trajectory)."""
-    return int(P.seed) * 1000 + (0 if robot == "mico" else 500) + int(k)
+    """The seed of trajectory ``k`` of ``robot``: the child stream ("trajectory", robot, k) of
+    ``P.seed`` (:func:`studylib.seeds.child_seed`), distinct per robot and trajectory whatever
+    their number, and never a training seed's own stream."""
+    return child_seed(P.seed, "trajectory", robot, int(k))
 
 
 def trajectory_key(job: dict) -> dict:
