@@ -5,7 +5,7 @@ the defect classes that once let a claim pass)."""
 import numpy as np
 import pytest
 
-from studylib import parallel, studies
+from studylib import metrics, parallel, studies
 from studylib.params import ParameterError
 from studylib.studies import batoid_fin as bf
 
@@ -506,3 +506,45 @@ def test_validation_replays_send_each_group_its_commands_and_low_pass_them(P, mo
     assert set(filt) == {"vg1", "vg2_test1", "vg2_test2", "vg1_floor"}
     np.testing.assert_allclose(filt["vg1"], 1.0, atol=1e-9)  # the 50 Hz tone is above the cut-off
     assert bf.lowpass_runs({"x": np.stack([tone])}, P)["x"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_mlp_seeds_batched_train_as_each_seed_alone(P, monkeypatch, tmp_path):
+    """Issue 14's leftover: study 02's MLP as the study trains it (make_model: the paper's 174-100-100-100-100-1
+    ReLU net on flattened 29 × 6 windows of low-passed fin F/T in eq. 3 units, MAE loss, Adam at the constant
+    rate ``lr``, batches of 32, early stopping with ``patience``, ω z-scored by the learner and mapped back)
+    with its seeds batched equals each seed trained alone: epochs run, best epochs, losses, weights and
+    predictions.
+
+    Equal means to float rounding (the tolerances of tests/test_trainer.py). The batched layers (baddbmm)
+    can round an output differently in the last bit from nn.Linear's; MAE's gradient is the residual's
+    sign, so a residual within a few ulp of zero (MAE fits drive residuals to zero) can get opposite signs
+    in the two runs, which then part for good. On the default data set seed 0 met one at epoch 23, step 2
+    (84 epochs batched, 197 alone; seeds 1 and 2 never did and agree to the end)."""
+    monkeypatch.setenv(parallel.ENV_JOBS, "1")
+    Q = P.replace(n_experiments=3, seqs_per_experiment=3, n_flaps=11, pause_s=0.0, split=(1, 1, 1),
+                  data_dir=str(tmp_path), hidden=100, mlp_layers=4, batch_size=32, epochs=60, patience=5)
+    ep_raw = bf.make_episodes(Q)                    # 9 sequences of the fin, 33 windows a part
+    _, splits = bf.scaled_splits(bf.lowpass(ep_raw, Q), ep_raw, Q)
+    s = splits["filtered"]
+    Xs = {part: bf.inputs("MLP", getattr(s, part)) for part in bf.PARTS}
+    seeds = (0, 3, 5)
+    batched = bf.make_model("MLP", Q.mlp_layers, Q, Q.epochs, seeds=seeds).fit(Xs["train"], s.train.y, Xs["val"],
+                                                                               s.val.y)
+    assert batched.for_seed(0).n_parameters == bf.PAPER_MLP_PARAMETERS
+    assert all(h.stopped_early for h in batched.histories_)
+    assert len({h.epochs_run for h in batched.histories_}) == 3  # the seeds stop at different epochs
+    for k, seed in enumerate(seeds):
+        alone = bf.make_model("MLP", Q.mlp_layers, Q, Q.epochs, seed=seed).fit(Xs["train"], s.train.y, Xs["val"],
+                                                                               s.val.y)
+        hb, h1 = batched.histories_[k], alone.history_
+        assert (hb.epochs_run, hb.best_epoch, hb.stopped_early, hb.lr) == (h1.epochs_run, h1.best_epoch,
+                                                                         h1.stopped_early, h1.lr), seed
+        assert h1.best_epoch > 5 and h1.lr == [Q.lr] * h1.epochs_run  # it learnt; one constant rate
+        np.testing.assert_allclose(hb.train_loss, h1.train_loss, rtol=1e-5)
+        np.testing.assert_allclose(hb.val_loss, h1.val_loss, rtol=1e-5)
+        for a, b in zip(batched.for_seed(seed).model_.parameters(), alone.model_.parameters()):
+            np.testing.assert_allclose(a.detach().numpy(), b.detach().numpy(), rtol=1e-5, atol=1e-6)
+        for part in bf.PARTS:
+            pred = batched.predict_all(Xs[part])[k].ravel()
+            np.testing.assert_allclose(pred, alone.predict(Xs[part]), rtol=1e-5, atol=1e-3)
+        assert metrics.accuracy(alone.predict(Xs["test"]), s.test.y) > 0.6
