@@ -7,6 +7,7 @@ import pytest
 
 from studylib import metrics, parallel, studies
 from studylib.params import ParameterError
+from studylib.seeds import child_seed, child_stream
 from studylib.studies import batoid_fin as bf
 
 
@@ -209,6 +210,9 @@ def test_every_task_batch_goes_through_parallel_map(P, calls, tmp_path):
     theta = ep.commands[:1]
     runs = bf.validation_runs(plant, Q, bf.replay_commands(theta, T), theta, theta)
     assert len(calls) == 2 and len(calls[1]) == 3  # Group 1, Group 2 and the floor
+    # named child streams of the seed, not arithmetic on it (issue 18): one per experiment and per group
+    assert [job[4] for job in calls[0]] == [child_seed(Q.seed, "experiment", e) for e in range(3)]
+    assert [job[4] for job in calls[1]] == [child_seed(Q.seed, "validation", g) for g in ("vg1", "vg2", "vg1_floor")]
     assert runs["vg1"].shape == (Q.n_repeats, 12, 6) and runs["vg2_test1"].shape == runs["vg2_test2"].shape
 
 
@@ -502,6 +506,8 @@ def test_validation_replays_send_each_group_its_commands_and_low_pass_them(P, mo
     np.testing.assert_array_equal(sent["vg1"][0], first["theta_after"][:1])
     np.testing.assert_allclose(sent["vg1"][1], bf.angular_velocity(first["theta_after"][:1], T))
     assert sent["vg2"].shape == (1, P.n_flaps) and sent["vg2"][0, -1] == bf.REST
+    np.testing.assert_array_equal(sent["vg2"], bf.command_sequences(1, P.n_flaps,
+                                                                    child_stream(P.seed, "validation", "vg2 commands")))
     np.testing.assert_array_equal(sent["floor"], test_ep.commands[:1])
     assert set(filt) == {"vg1", "vg2_test1", "vg2_test2", "vg1_floor"}
     np.testing.assert_allclose(filt["vg1"], 1.0, atol=1e-9)  # the 50 Hz tone is above the cut-off

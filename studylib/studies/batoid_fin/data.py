@@ -14,6 +14,7 @@ from ...dataset import Episodes, Windows
 from ...params import StudyParams
 from ...plants.fin import CHANNELS, UNITS, FinParams, FinPlant
 from ...results import markdown_table
+from ...seeds import child_seed
 from ...signals import fft_lowpass
 
 NAME = "02_batoid_fin"
@@ -72,19 +73,22 @@ def _run_experiment(job):
 
 def make_episodes(P: StudyParams, plant: FinPlant | None = None) -> Episodes:
     """All sequences of all experiments as Episodes (raw F/T), cached in ``data/``; the
-    experiments run through ``studylib.parallel.map`` (one task each)."""
+    experiments run through ``studylib.parallel.map`` (one task each). The commands come from
+    ``default_rng(seed)``; experiment ``e`` (its inflow and noise) from the child seed
+    ``child_seed(seed, "experiment", e)``."""
     plant = plant or FinPlant()
     T = flap_period(P, plant)
     rng = np.random.default_rng(P.seed)
     theta = command_sequences(P.n_experiments * P.seqs_per_experiment, P.n_flaps, rng)
     omega = angular_velocity(theta, T)
     key = {"plant": asdict(plant.params), "n_experiments": P.n_experiments, "seqs": P.seqs_per_experiment,
-           "n_flaps": P.n_flaps, "flap_samples": P.flap_samples, "pause_s": P.pause_s, "seed": P.seed}
+           "n_flaps": P.n_flaps, "flap_samples": P.flap_samples, "pause_s": P.pause_s, "seed": P.seed,
+           "experiment_seeds": "child_seed(seed, 'experiment', e)"}  # the key follows the plant's code only
 
     def make():
         s = P.seqs_per_experiment
         jobs = [(asdict(plant.params), theta[e * s:(e + 1) * s], omega[e * s:(e + 1) * s], P.flap_samples,
-                 1000 * P.seed + e, P.pause_s, False) for e in range(P.n_experiments)]
+                 child_seed(P.seed, "experiment", e), P.pause_s, False) for e in range(P.n_experiments)]
         runs = parallel.map(_run_experiment, jobs, desc="experiments")
         ep = Episodes(signals=np.concatenate([r["ft"] for r in runs]), t=runs[0]["t"], commands=theta,
                       labels=omega, groups=np.repeat(np.arange(P.n_experiments), s), channels=CHANNELS,

@@ -12,6 +12,7 @@ from ... import metrics, parallel
 from ...dataset import Episodes
 from ...params import StudyParams
 from ...plants.fin import FinParams, FinPlant
+from ...seeds import child_seed, child_stream
 from ...signals import fft_lowpass
 from .data import FS, REST, angular_velocity, command_sequences, flap_period
 
@@ -74,17 +75,20 @@ def validation_runs(plant: FinPlant, P: StudyParams, vg1_cmd, vg2_theta, vg1_tru
     """Group 1: the predicted commands replayed ``n_repeats`` times. Group 2: a new input run
     2·``n_repeats`` times (test1, test2 pairs). Beyond the paper, the Group 1 target's own true
     commands replayed ``n_repeats`` times ("vg1_floor": the random error of that very sequence).
-    Raw F/T (repeats, samples, 6) each; the three runs go through ``studylib.parallel.map``."""
+    Raw F/T (repeats, samples, 6) each; the three runs go through ``studylib.parallel.map``, each
+    with the child seed ``child_seed(seed, "validation", group)`` (its tank state and noise)."""
     T = flap_period(P, plant)
     th1, om1 = vg1_cmd
     th2 = np.atleast_2d(vg2_theta)
     jobs = [(asdict(plant.params), np.repeat(th1, P.n_repeats, 0), np.repeat(om1, P.n_repeats, 0),
-             P.flap_samples, 10_000 + P.seed, P.pause_s),
+             P.flap_samples, child_seed(P.seed, "validation", "vg1"), P.pause_s),
             (asdict(plant.params), np.repeat(th2, 2 * P.n_repeats, 0),
-             np.repeat(angular_velocity(th2, T), 2 * P.n_repeats, 0), P.flap_samples, 20_000 + P.seed, P.pause_s)]
+             np.repeat(angular_velocity(th2, T), 2 * P.n_repeats, 0), P.flap_samples,
+             child_seed(P.seed, "validation", "vg2"), P.pause_s)]
     th3 = np.atleast_2d(vg1_true_theta)
     jobs.append((asdict(plant.params), np.repeat(th3, P.n_repeats, 0),
-                 np.repeat(angular_velocity(th3, T), P.n_repeats, 0), P.flap_samples, 30_000 + P.seed, P.pause_s))
+                 np.repeat(angular_velocity(th3, T), P.n_repeats, 0), P.flap_samples,
+                 child_seed(P.seed, "validation", "vg1_floor"), P.pause_s))
     ft1, ft2, ft3 = parallel.map(_replays, jobs, desc="validation runs")
     return {"vg1": ft1, "vg2_test1": ft2[0::2], "vg2_test2": ft2[1::2], "vg1_floor": ft3}
 
@@ -97,11 +101,12 @@ def lowpass_runs(runs: dict, P: StudyParams, fs: float = FS) -> dict:
 def validation_replays(plant: FinPlant, P: StudyParams, first: dict, test_ep: Episodes) -> dict:
     """Section V.E's replays, low-passed (:func:`lowpass_runs`): Group 1 replays the first MLP
     seed's corrected angles of the first test sequence (``first``: the first seed's
-    :func:`position_errors`) and their eq. 2 speeds; Group 2 a new command sequence; the floor
-    the first test sequence's true commands (``test_ep``: the test sequences)."""
+    :func:`position_errors`) and their eq. 2 speeds; Group 2 a new command sequence (drawn from
+    ``child_stream(seed, "validation", "vg2 commands")``); the floor the first test sequence's
+    true commands (``test_ep``: the test sequences)."""
     T = flap_period(P, plant)
     vg1_cmd = replay_commands(first["theta_after"][:1], T)
-    vg2_theta = command_sequences(1, P.n_flaps, np.random.default_rng(P.seed + 777))
+    vg2_theta = command_sequences(1, P.n_flaps, child_stream(P.seed, "validation", "vg2 commands"))
     return lowpass_runs(validation_runs(plant, P, vg1_cmd, vg2_theta, test_ep.commands[:1]), P)
 
 
