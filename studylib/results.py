@@ -192,12 +192,13 @@ class Run:
                 self.figures.append(path.name)
         return paths
 
-    def show(self, fig, name: str, formats=("png", "pdf")) -> list[Path]:
-        """:meth:`figure`, then show ``fig`` (in a notebook: below the cell) and release it."""
-        paths = self.figure(fig, name, formats)
+    def show(self, fig, name: str, formats=("png", "pdf")) -> None:
+        """:meth:`figure`, then show ``fig`` (in a notebook: below the cell) and release it. Returns
+        None, so that a cell ending in ``run.show(...)`` prints nothing more (the files are in
+        :attr:`figures`)."""
+        self.figure(fig, name, formats)
         plt.show()
         plt.close(fig)
-        return paths
 
     @contextmanager
     def timed(self, name: str):

@@ -163,9 +163,9 @@ def test_show_saves_and_releases_the_figure(tmp_path):
     run = results.Run("demo_study", {"profile": "ci"}, tmp_path)
     fig, ax = plt.subplots()
     ax.plot([0, 1], [0, 1])
-    paths = run.show(fig, "fig8")
-    assert [p.name for p in paths] == ["fig8.png", "fig8.pdf"] and all(p.stat().st_size > 0 for p in paths)
+    assert run.show(fig, "fig8") is None  # a cell ending in run.show prints nothing more
     assert run.figures == ["fig8.png", "fig8.pdf"] and not plt.fignum_exists(fig.number)
+    assert all((tmp_path / f).stat().st_size > 0 for f in run.figures)
 
 
 def test_finish_names_the_results_file(tmp_path):
