@@ -390,9 +390,14 @@ def train(model: nn.Module, X, y, config: TrainConfig | None = None, X_val=None,
         validation split, validation loss, best epoch, restored best weights and early stop
         (a stopped seed's history ends there and its best weights are put back at the end).  The
         per-seed losses are summed for one backward pass; Adam is elementwise, so each seed's
-        update is its own.  The result equals S separate one-seed runs (to float rounding) —
-        except for random draws inside the model (dropout), for which torch is seeded with
-        ``config.seed``.
+        update is its own.  Each step equals the one-seed run's step to float rounding (the
+        batched matmul and ``nn.Linear`` may differ in the last bit) — except for random draws
+        inside the model (dropout), for which torch is seeded with ``config.seed``.  Over a whole
+        training the two can part for good where a loss is not smooth: with MAE a residual near 0
+        that changes sign by rounding flips its gradient (measured in study 02: seed 0 of the
+        174-100x4-1 MLP, bit-identical to epoch 22, stopped at 84 epochs batched and 197 alone;
+        test accuracy 97.6 vs 97.9 %, within the spread between seeds).  Both runs are valid
+        trainings of that seed; neither is the reference.
 
     Notes
     -----

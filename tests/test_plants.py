@@ -23,14 +23,7 @@ def test_every_plant_follows_the_protocol(name):
             plant.close()
 
 
-@pytest.mark.parametrize("name", ["FinPlant"])
-def test_the_old_run_name_is_the_same_method(name):
-    cls = getattr(plants, name)
-    assert cls.run is cls.dataset
-    assert list(inspect.signature(cls.run).parameters) == list(inspect.signature(cls.dataset).parameters)
-
-
-@pytest.mark.parametrize("name", ["FlexurePlant"])
+@pytest.mark.parametrize("name", ["FinPlant", "FlexurePlant"])
 def test_the_data_method_has_one_name(name):
     assert not hasattr(getattr(plants, name), "run")  # plants.base.Plant: ``dataset`` only
 

@@ -78,7 +78,9 @@ class SeedBatchedMLP(nn.Module):
     stored transposed with the seed axis first (``(S, in, out)``, biases ``(S, 1, out)``), so each
     layer is one ``baddbmm``.  Seed ``s``'s slice holds exactly the initial weights
     ``build_mlp(...)`` draws after ``set_seed(seeds[s])``, so training it equals the one-seed
-    :class:`MLPRegressor` with ``seed=seeds[s]`` (to float rounding).
+    :class:`MLPRegressor` with ``seed=seeds[s]`` step for step, to float rounding (with a non-smooth
+    loss such as MAE, a last-bit difference can flip one sample's gradient sign, and the two
+    trainings then part: see :func:`studylib.trainer.train`).
     """
 
     def __init__(self, n_in: int, hidden, n_out: int, activation: str = "relu", negative_slope: float = 0.01,
