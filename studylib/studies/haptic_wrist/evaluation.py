@@ -67,7 +67,8 @@ def reference_trajectory(P: StudyParams, plant: WristPlant) -> Trajectory:
     dt = plant.params.dt
     N = int(round(P.track_duration / dt))
     t = np.arange(N) * dt
-    f = smooth_random(t, P.track_wavelength, length=N * dt, n_channels=3, rng=child_stream(P.seed, "closed-loop reference"))
+    f = smooth_random(t, P.track_wavelength, length=N * dt, n_channels=3,
+                      rng=child_stream(P.seed, "closed-loop reference"))
     q = scale_to(f, 1.0) * P.track_amplitude * np.asarray(plant.params.limits)
     qd = periodic_derivative(q, N * dt)
     return Trajectory(t=t, q=q, qd=qd, qdd=periodic_derivative(qd, N * dt))
