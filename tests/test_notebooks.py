@@ -4,6 +4,7 @@ runs in parallel with the same bits as in sequence, and never leaves a study's f
 import ast
 import json
 import os
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -75,7 +76,9 @@ def test_plot_functions_are_named_after_the_files_they_write(name):
         drawn, fname = call.args[0], call.args[1]
         assert isinstance(fname, ast.Constant), f"{name}: run.show's file name is a literal"
         if isinstance(drawn, ast.Call) and isinstance(drawn.func, ast.Attribute) and drawn.func.attr.startswith("plot_"):
-            assert drawn.func.attr == f"plot_{fname.value}", f"{name}: {drawn.func.attr} writes {fname.value}.png"
+            drawn_name = drawn.func.attr.removeprefix("plot_")  # plot_fig8_fig10 writes fig8 or fig10
+            allowed = {drawn_name} | set(re.findall(r"fig_?s?\d+", drawn_name))
+            assert fname.value in allowed, f"{name}: {drawn.func.attr} writes {fname.value}.png"
 
 
 @dataclass(frozen=True)

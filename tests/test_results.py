@@ -135,7 +135,7 @@ def test_dense_scatter_of_the_wrist_study_is_rasterised(tmp_path):
     q = rng.uniform(-1, 1, (n, 3))
     ds = Dataset(t=np.arange(n) * 1e-3, q=q, qd=np.zeros((n, 3)), tau=plant.gravity(q) + 0.01 * rng.normal(size=(n, 3)))
     run = results.Run("demo_study", {"profile": "ci"}, tmp_path)
-    fig = hw.plot_explanation(ds, ds, plant)
+    fig = hw.plot_fig_s1(ds, ds, plant)
     (pdf, png) = run.figure(fig, "fig_s1", formats=("pdf", "png"))
     plt.close(fig)
     assert pdf.stat().st_size <= MAX_PDF_BYTES, f"{pdf.stat().st_size // 1024} KB"

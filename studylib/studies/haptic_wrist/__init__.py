@@ -30,7 +30,7 @@ from .data import (CONTRAST, FEATURES, NAME, Split, arrival, describe_plant, mak
                    save_json_log, split, zscore)
 from .evaluation import (CONTROLLERS, TRACK_MODELS, closed_loop, effort_decomposition, effort_decompositions,
                          noise_sweep, periodic_derivative, reference_trajectory, tracking_gains)
-from .figures import (closed_loop_rows, contrast_rows, noise_rows, plot_data, plot_explanation, plot_fig1_fig2,
+from .figures import (closed_loop_rows, contrast_rows, noise_rows, plot_data, plot_fig1_fig2,
                       plot_fig3, plot_fig4, plot_fig_s1, plot_fig_s2, plot_fig_s3, table1_rows, table2_rows)
 from .models import (FITS, LEARNERS, Feedforward, contrast, each_seed, errors, feedforward, fit_feedforward,
                      fit_lm_mlp, fit_mlp, fit_mlp_seeds, fit_rbf, mean_over_seeds, run_baselines, run_features,
@@ -114,6 +114,6 @@ __all__ = [  # what the notebook and the tests use
     "learner_verdicts", "paper_claims", "closed_loop_claims", "noise_verdicts", "noise_summary", "levels_text",
     "noise_verdict",
     "table1_rows", "table2_rows", "contrast_rows", "closed_loop_rows", "noise_rows", "plot_data",
-    "plot_fig1_fig2", "plot_fig3", "plot_fig4", "plot_fig_s1", "plot_fig_s2", "plot_fig_s3", "plot_explanation",
+    "plot_fig1_fig2", "plot_fig3", "plot_fig4", "plot_fig_s1", "plot_fig_s2", "plot_fig_s3",
 ]
 

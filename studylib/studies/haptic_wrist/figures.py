@@ -195,7 +195,3 @@ def plot_fig_s3(sweep: dict, t2: dict, summary: dict):
     fig.tight_layout()
     return fig
 
-
-# the old name of plot_fig_s1, still called by tests/test_results.py (a shared test): drop it once that
-# test calls plot_fig_s1
-plot_explanation = plot_fig_s1
