@@ -146,7 +146,8 @@ def test_notebook_chores_are_helpers_and_plots_are_named_after_their_files():
     assert plots == ["plot_fig8_fig10", "plot_rmse_vs_sigma", "plot_rmse_vs_size"]
     for name in ("rmse_vs_size", "rmse_vs_sigma"):
         assert f'run.show(gi.plot_{name}(' in text and f'"{name}")' in text
-    assert '("mico", "fig8"), ("fetch", "fig10")' in text and "gi.plot_fig8_fig10(" in text
+    assert 'run.show(gi.plot_fig8_fig10(trajs["mico"][0], "mico"), "fig8")' in text
+    assert 'run.show(gi.plot_fig8_fig10(trajs["fetch"][0], "fetch"), "fig10")' in text
     assert 'run.show(plots.plant_figure(mico, ' in text and 'run.show(plots.plant_figure(fetch, ' in text
 
 

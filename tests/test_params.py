@@ -76,8 +76,16 @@ def test_non_finite_floats_rejected_for_every_float_field(study):
 
 @pytest.mark.parametrize("seed, ok", [(0, True), (2**32 - 1, True), (-1, False), (2**32, False)])
 def test_seed_range(study, seed, ok):
-    # a study that trains seeds seed .. seed + seeds - 1 (05) needs them all in range: one seed here
-    over = {"seed": seed, **({"seeds": 1} if "seeds" in study.params.names() else {})}
+    # a study that trains seeds seed .. seed + seeds - 1 (05; 02's n_seeds, sweep_seeds) needs them all
+    # in range: one seed here
+    counts = {n: int(study.params.bounds()[n].lo) for n in ("seeds", "n_seeds", "sweep_seeds")
+              if n in study.params.names()}
+    k = max(counts.values(), default=1)  # the fewest seeds the study trains: seed + k - 1 is the top one
+    if seed == 2**32 - 1 and k > 1:
+        with pytest.raises(ParameterError, match="must stay below 2\\*\\*32"):
+            studies.resolve(study, "ci", {"seed": seed, **counts})
+        seed -= k - 1  # the largest seed it accepts
+    over = {"seed": seed, **counts}
     if ok:
         assert studies.resolve(study, "ci", over).seed == seed
     else:
