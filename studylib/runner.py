@@ -122,6 +122,30 @@ def _kernel_dir() -> str:
     return str(root)
 
 
+def _ipc_kernel_manager() -> type:
+    """The kernel manager papermill starts each kernel with: its sockets are files, not ports.
+
+    Over TCP the manager picks free ports, writes them down and lets the kernel bind them; a kernel
+    started at the same moment (a parallel batch, a worker next door) can take one in between, and
+    the kernel dies with 'Address already in use' (seen once in CI). Files in a folder of our own,
+    named after a fresh connection file, cannot collide."""
+    from jupyter_client import AsyncKernelManager
+    from traitlets import default
+
+    class IPCKernelManager(AsyncKernelManager):
+        @default("transport")
+        def _transport(self) -> str:
+            return "ipc"
+
+        @default("connection_file")
+        def _connection_file(self) -> str:
+            folder = Path(tempfile.gettempdir()) / f"studylib-kernels-{os.getuid()}" / "run"
+            folder.mkdir(parents=True, exist_ok=True)  # short: a socket path has at most 107 bytes
+            return str(folder / f"kernel-{uuid.uuid4().hex[:12]}.json")
+
+    return IPCKernelManager
+
+
 def _use_kernel_dir() -> None:
     """Put our kernelspec on JUPYTER_PATH, once per process (calling again changes nothing)."""
     root = _kernel_dir()
@@ -350,6 +374,7 @@ def _run_notebook(job: Job) -> Outcome:
             pm.execute_notebook(_papermill_path(job.notebook), _papermill_path(executed),
                                 parameters=dict(job.parameters, out_dir=str(job.staging)),
                                 kernel_name=KERNEL_NAME, language="python",
+                                kernel_manager_class=_ipc_kernel_manager(),
                                 cwd=str(Path(job.notebook).parent), log_output=True, progress_bar=False)
         except Exception as exc:  # papermill wraps the notebook's own error
             return Outcome(job.study, "failed", time.perf_counter() - t0, error=_failing_cell(exc))

@@ -178,3 +178,12 @@ def test_inputs_name_folders_inside_the_checkout_relative_to_it(checkout, tmp_pa
     assert digests[0] == digests[1], "two clones at other paths, the same parameters"
     outside = studies.resolve(plain, "ci", out_dir=tmp_path / "elsewhere" / plain.name, data_dir=root / "data")
     assert runner.inputs(plain, outside)["parts"]["params"] != digests[1]
+
+
+def test_kernels_talk_over_files_of_their_own_not_tcp_ports():
+    """Two kernels started at once must not race for one free TCP port (a CI run lost a kernel so)."""
+    manager = runner._ipc_kernel_manager()
+    a, b = manager(kernel_name=runner.KERNEL_NAME), manager(kernel_name=runner.KERNEL_NAME)
+    assert a.transport == b.transport == "ipc"
+    assert Path(a.ip).is_absolute() and a.ip != b.ip
+    assert len(f"{a.ip}-99".encode()) < 100  # a unix socket path holds at most 107 bytes
