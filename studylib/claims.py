@@ -557,6 +557,31 @@ def headline(rows: Sequence[Mapping]) -> str:
     return text
 
 
+class Declared(tuple):
+    """A study's declared claims, in scorecard order: a tuple of :class:`Claim` that is also
+    looked up by id (``CLAIMS["wb_misfit_10pct"]``). Made by :func:`declare`."""
+
+    def __getitem__(self, key):
+        if isinstance(key, str):
+            for c in self:
+                if c.id == key:
+                    return c
+            raise KeyError(f"no claim {key!r} declared; declared: {', '.join(c.id for c in self)}")
+        return super().__getitem__(key)
+
+
+def declare(*claims: Claim) -> Declared:
+    """Fix a study's claims before any run: each a :class:`Claim`, ids unique (else TypeError or
+    ValueError, naming them)."""
+    wrong = [c for c in claims if not isinstance(c, Claim)]
+    if wrong:
+        raise TypeError(f"declare takes claims of the engine's kinds, got {wrong!r}")
+    ids = [c.id for c in claims]
+    if len(set(ids)) != len(ids):
+        raise ValueError("claim ids declared twice: " + ", ".join(sorted({i for i in ids if ids.count(i) > 1})))
+    return Declared(claims)
+
+
 def check_declared(declared: Sequence[Claim], verdicts: Sequence[Verdict]) -> None:
     """Raise unless every verdict comes from one of ``declared`` (each at most once)."""
     ids = [c.id for c in declared]
@@ -572,4 +597,4 @@ def check_declared(declared: Sequence[Claim], verdicts: Sequence[Verdict]) -> No
 
 
 __all__ = ["LEVELS", "INTERVAL", "Quantity", "quantity", "difference", "Verdict", "Claim", "Threshold", "Band",
-           "Order", "Every", "Trend", "Choice", "counts", "headline", "check_declared"]
+           "Order", "Every", "Trend", "Choice", "counts", "headline", "Declared", "declare", "check_declared"]

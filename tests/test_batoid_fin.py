@@ -176,11 +176,23 @@ def test_jobs_put_the_lstm_seeds_first_and_batch_the_mlp_seeds(P):
     assert {j.data for j in J if j.role == "mlp_raw"} == {"raw"}
 
 
-def test_train_all_goes_through_one_parallel_map_call_and_keeps_every_seed(P, calls):
+def test_train_all_stores_every_training_and_keeps_every_seed(P, tmp_path, monkeypatch):
+    monkeypatch.setenv(parallel.ENV_JOBS, "1")
     s = _tiny_split()
-    Q = P.replace(epochs=2, sweep_epochs=1, n_seeds=2)
+    Q = P.replace(epochs=2, sweep_epochs=1, n_seeds=2, data_dir=str(tmp_path))
     out = bf.train_all({"filtered": s, "raw": s}, Q)
-    assert len(calls) == 1 and len(calls[0]) == len(bf.jobs(Q))
+    stored = list((tmp_path / bf.NAME / "trainings").glob("*.npz"))
+    assert len(stored) == len(bf.jobs(Q))
+
+    def no_training(*args, **kw):
+        raise AssertionError("trained again")
+
+    monkeypatch.setattr(bf.models, "_run_job", no_training)
+    again = bf.train_all({"filtered": s, "raw": s}, Q)  # an interrupted paper run resumes so
+    assert again["sweep"] == out["sweep"]
+    for key in ("mlp", "lstm", "mlp_raw"):
+        assert again[key]["summary"] == out[key]["summary"]
+        assert all(np.array_equal(again[key]["pred"][p], out[key]["pred"][p]) for p in out[key]["pred"])
     for key in ("mlp", "lstm", "mlp_raw"):
         m = out[key]["summary"]
         assert m["seeds"] == [0, 1] and len(m["test_acc"]) == 2 and len(m["epochs_run"]) == 2

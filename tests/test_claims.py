@@ -245,3 +245,16 @@ def test_every_registered_claim_is_declared_through_the_engine(name):
     for fname, text in _study_sources(study).items():
         hand = re.findall(r"\bholds\s*=(?!=)", text)
         assert not hand, f"{name}/{fname}: a hand-computed 'holds =' ({len(hand)}); declare the claim instead"
+
+
+def test_declared_claims_are_a_tuple_looked_up_by_id_with_unique_ids():
+    a = C.Threshold("a", "a below 1", paper_value=1.0, op="<", threshold=1.0)
+    b = C.Band("b", "b near 1", paper_value=1.0, lo=0.5, hi=2.0)
+    both = C.declare(a, b)
+    assert both == (a, b) and both["b"] is b and both[0] is a and list(both) == [a, b]
+    with pytest.raises(KeyError, match="declared: a, b"):
+        both["c"]
+    with pytest.raises(ValueError, match="declared twice: a"):
+        C.declare(a, b, a)
+    with pytest.raises(TypeError):
+        C.declare(a, "b")

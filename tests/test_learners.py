@@ -274,3 +274,37 @@ def test_mlp_seeds_batched_equal_one_seed_fits(activation):
         batched.for_seed(3)
     with pytest.raises(ValueError, match="seeds"):
         MLPRegressor(seeds=(), **kw).fit(X, y)
+
+
+# -- a fitted learner as arrays (what the cache stores; no pickle) ----------------------------------
+
+
+@pytest.mark.parametrize("make", [
+    lambda cfg: MLPRegressor(hidden=(6,), config=cfg, seed=3),
+    lambda cfg: MLPRegressor(hidden=(6, 5), seeds=(0, 1, 2), config=cfg, x_scaler="minmax"),
+    lambda cfg: __import__("studylib.learners.delan", fromlist=["x"]).DeLaNRegressor(
+        n_dof=2, hidden=(8,), seeds=(4, 5), config=cfg),
+], ids=["mlp", "mlp-seed-batched", "delan"])
+def test_a_fitted_learner_comes_back_from_its_arrays_bit_for_bit(make):
+    rng = np.random.default_rng(2)
+    X = rng.normal(size=(120, 6))
+    y = np.c_[np.sin(X[:, 0]) + X[:, 4], X[:, 1] * X[:, 5]]
+    cfg = TrainConfig(epochs=3, batch_size=16, progress=False)
+    fitted = make(cfg).fit(X, y, X[:30], y[:30])
+    arrays = fitted.to_arrays()
+    assert all(isinstance(a, np.ndarray) and a.dtype != object for a in arrays.values())
+    back = make(cfg).load_arrays({k: a.copy() for k, a in arrays.items()})
+    batched = getattr(fitted, "seeds", None) is not None
+    assert np.array_equal(*(m.predict_all(X) if batched else m.predict(X) for m in (fitted, back)))
+    h0 = fitted.histories_[0] if hasattr(fitted, "histories_") else fitted.history_
+    h1 = back.histories_[0] if hasattr(back, "histories_") else back.history_
+    assert h0 == h1 and h0.epochs_run == 3
+
+
+def test_arrays_of_a_learner_load_only_into_one_of_the_same_parameters():
+    X, y = np.random.default_rng(0).normal(size=(40, 3)), np.zeros(40)
+    arrays = MLPRegressor(hidden=(4,), config=TrainConfig(epochs=1, progress=False)).fit(X, y).to_arrays()
+    with pytest.raises(ValueError, match="other parameters"):
+        MLPRegressor(hidden=(5,), config=TrainConfig(epochs=1, progress=False)).load_arrays(arrays)
+    with pytest.raises(NotFittedError):
+        MLPRegressor().to_arrays()

@@ -2,13 +2,15 @@
 its identifiable rank, the errors, the schedules and the scorecard's decisions; and the whole
 pipeline on a stand-in plant whose forces are known exactly."""
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
 from studylib import claims as engine
-from studylib import parallel, studies
+import studylib.cache
+from studylib import studies
 from studylib.cache import Cache
 from studylib.dataset import Dataset
 from studylib.params import ParameterError
@@ -480,14 +482,36 @@ def test_identical_jobs_train_once_and_keep_their_labels(monkeypatch, P):
     assert lf.job_key(a) == lf.job_key(b) != lf.job_key(c)
     ran = []
 
-    def fake_map(fn, items, **kw):
+    def fake_map(self, namespace, keys, fn, items, **kw):
         ran.extend(items)
-        return [{"label": j.label, "kept": j.keep_model, "n": len(ran)} for j in items]
+        return [kw["encode"]({"label": j.label, "kept": j.keep_model, "n": len(ran)}) for j in items]
 
-    monkeypatch.setattr(parallel, "map", fake_map)
+    monkeypatch.setattr(studylib.cache.Cache, "map", fake_map)
     out = lf.run_jobs([a, b, c], P, "test")
     assert len(ran) == 2 and [o["label"] for o in out] == ["main", "size/1x4", "other data"]
     assert out[0]["kept"] and out[1]["kept"] and out[0]["n"] == out[1]["n"]  # one training, model kept
+
+
+def test_trainings_are_stored_and_a_second_run_trains_nothing(tmp_path, monkeypatch):
+    """A paper run that stops resumes: every finished training is in the cache, model included."""
+    monkeypatch.setenv("STUDYLIB_JOBS", "1")
+    P = dataclasses.replace(studies.resolve(lf.STUDY, "ci"), data_dir=str(tmp_path), progress=False)
+    jobs = [_tiny(lf.LNNJob, keep_model=True, label="lnn"), _tiny(lf.FNNJob, keep_model=True, label="fnn"),
+            _tiny(lf.FNNJob, label="side", n_seeds=3)]
+    first = lf.run_jobs(jobs, P, "test")
+
+    def no_training(job):
+        raise AssertionError(f"trained {job.label} again")
+
+    monkeypatch.setattr(lf.models, "_run_job", no_training)
+    again = lf.run_jobs(jobs, P, "test")
+    X = jobs[0].X
+    for a, b in zip(first, again):
+        assert lf.numbers(a) == lf.numbers(b) and a["label"] == b["label"]
+    assert np.array_equal(first[0]["model"].predict_all(X), again[0]["model"].predict_all(X))
+    assert np.array_equal(first[1]["fit"].predict_all(X[:, :4]), again[1]["fit"].predict_all(X[:, :4]))
+    assert np.array_equal(first[1]["model"].predict(X[:, :4]), again[1]["model"].predict(X[:, :4]))
+    assert "model" not in again[2]
 
 
 def _tiny(kind, **kw):

@@ -182,6 +182,85 @@ class Learner(RegressorMixin, BaseEstimator):
             Y = self.y_scaler_.inverse_transform(Y)
         return Y[:, 0] if self._y_ndim == 1 else Y
 
+    # -- storage: a fitted learner as named arrays (the cache's format: no pickle)
+    def _fitted_module(self):
+        """A fresh module of the fitted ``model_``'s shape, for :meth:`load_arrays` to fill
+        (override where the learner has a torch model)."""
+        raise NotImplementedError(f"{type(self).__name__} cannot be restored from arrays")
+
+    def to_arrays(self) -> dict[str, np.ndarray]:
+        """The fitted learner as ``{name: array}``: its parameters (as a check), every fitted
+        attribute, the scalers' fitted attributes, the model's ``state_dict`` and the training
+        histories. :meth:`load_arrays` on an unfitted learner of the same parameters restores it,
+        predictions bit for bit."""
+        import dataclasses
+        import json
+
+        self._check_fitted()
+        arrays, meta = {}, {"params": repr(sorted(self.get_params(deep=False).items())), "attrs": {},
+                            "scalers": {}, "histories": {}}
+        for name, value in vars(self).items():
+            if not (name.endswith("_") and not name.startswith("_")) and name != "_y_ndim":
+                continue
+            if name == "model_":
+                for k, v in value.state_dict().items():
+                    arrays[f"model_/{k}"] = v.detach().cpu().numpy()
+            elif name in ("x_scaler_", "y_scaler_"):
+                meta["scalers"][name] = None if value is None else {}
+                for k, v in ({} if value is None else vars(value)).items():
+                    if k.endswith("_"):
+                        if isinstance(v, np.ndarray):
+                            arrays[f"{name}/{k}"] = v
+                        else:
+                            meta["scalers"][name][k] = v.item() if isinstance(v, np.generic) else v
+            elif name in ("history_", "histories_"):
+                many = isinstance(value, (list, tuple))
+                meta["histories"][name] = [dataclasses.asdict(h) for h in value] if many else dataclasses.asdict(value)
+            elif isinstance(value, np.ndarray):
+                arrays[f"attr/{name}"] = value
+            else:
+                meta["attrs"][name] = value.item() if isinstance(value, np.generic) else value
+                if isinstance(value, tuple):
+                    meta.setdefault("tuples", []).append(name)
+        arrays["meta"] = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
+        return arrays
+
+    def load_arrays(self, arrays) -> "Learner":
+        """Restore what :meth:`to_arrays` stored into this unfitted learner (same parameters, else
+        ValueError); returns self."""
+        import json
+
+        from ..trainer import History
+
+        meta = json.loads(np.asarray(arrays["meta"], dtype=np.uint8).tobytes().decode())
+        mine = repr(sorted(self.get_params(deep=False).items()))
+        if meta["params"] != mine:
+            raise ValueError(f"stored {type(self).__name__} has other parameters:\n  stored {meta['params']}\n  here   {mine}")
+        for name, value in meta["attrs"].items():
+            setattr(self, name, tuple(value) if name in meta.get("tuples", ()) else value)
+        for name, a in arrays.items():
+            if name.startswith("attr/"):
+                setattr(self, name[5:], np.array(a))
+        for name, attrs in meta["scalers"].items():
+            scaler = None if attrs is None else (self._make_x_scaler() if name == "x_scaler_" else self._make_y_scaler())
+            if scaler is not None:
+                for k, v in attrs.items():
+                    setattr(scaler, k, v)
+                for k, a in arrays.items():
+                    if k.startswith(f"{name}/"):
+                        setattr(scaler, k.split("/", 1)[1], np.array(a))
+            setattr(self, name, scaler)
+        for name, h in meta["histories"].items():
+            setattr(self, name, [History(**x) for x in h] if isinstance(h, list) else History(**h))
+        state = {k.split("/", 1)[1]: a for k, a in arrays.items() if k.startswith("model_/")}
+        if state:
+            import torch
+
+            module = self._fitted_module()
+            module.load_state_dict({k: torch.as_tensor(np.array(a)) for k, a in state.items()})
+            self.model_ = module.eval()
+        return self
+
     # -- helpers
     def _check_fitted(self) -> None:
         if not hasattr(self, "n_features_in_"):
@@ -217,6 +296,9 @@ class TorchLearner(Learner):
 
     def _build(self, n_in: int, n_out: int):
         raise NotImplementedError
+
+    def _fitted_module(self):
+        return self._build(self.n_features_in_, self.n_outputs_)
 
     def _fit(self, X, Y, X_val, Y_val):
         from dataclasses import replace

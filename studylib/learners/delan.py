@@ -496,6 +496,11 @@ class DeLaNRegressor(Learner):
         self.best_index_ = int(np.argmin(self.val_mae_))
         self.best_seed_ = seeds[self.best_index_]
 
+    def _fitted_module(self):
+        # q_offset and q_scale are buffers: the stored state_dict brings the fitted ones back
+        return DeLaNNet(self.n_dof, self.hidden, self.activation, self.seeds_, None, None, self.diag_activation,
+                        self.potential_activation, self.diag_shift, self.mass_scale, self.potential_scale)
+
     def _errors(self, X, Y) -> np.ndarray:
         """Mean absolute error (S, n) of every seed."""
         total = np.zeros((len(self.seeds_), self.n_dof))

@@ -198,6 +198,13 @@ class MLPRegressor(TorchLearner):
     def _build(self, n_in, n_out):
         return build_mlp(n_in, self.hidden, n_out, self.activation, self.negative_slope)
 
+    def _fitted_module(self):
+        seeds = self._seed_list()
+        if seeds is None:
+            return super()._fitted_module()
+        return SeedBatchedMLP(self.n_features_in_, self.hidden, self.n_outputs_, self.activation,
+                              self.negative_slope, seeds)
+
     def _seed_list(self) -> tuple[int, ...] | None:
         if self.seeds is None:
             return None

@@ -473,7 +473,7 @@ ERROR_LIMIT = WITHIN_FACTOR * PAPER_ERROR_PCT
 # and at the end of the long run (x in multiples of the paper's count: the knee is x = 1).
 LEVEL_TOL = 0.10
 
-CLAIMS = (
+CLAIMS = claims_engine.declare(
     claims_engine.Threshold(
         "avg_abs_error",
         "§5: after the paper's 100,000 iterations (read as single pattern presentations) the 3-25-1 "
@@ -515,7 +515,6 @@ CLAIMS = (
         "network trained on that run (both on every logged sample of it)",
         beyond=True, names=("network", "eqs. 2-3, friction off")),
 )
-_C = {c.id: c for c in CLAIMS}
 
 STUDY = Study(
     name=NAME,
@@ -532,7 +531,7 @@ STUDY = Study(
 def _on_unseen(claim_id: str, net: dict, note: str) -> claims_engine.Verdict:
     """The claim ``claim_id`` scored on a network's per-seed errors over every logged sample of the
     unseen run (``net``: the metrics of :func:`paper_net_metrics` or :func:`history_net_metrics`)."""
-    return _C[claim_id].evaluate(net["unseen"]["all_pct_seeds"], note=note)
+    return CLAIMS[claim_id].evaluate(net["unseen"]["all_pct_seeds"], note=note)
 
 
 def claims(m: dict) -> list[claims_engine.Verdict]:
@@ -542,14 +541,14 @@ def claims(m: dict) -> list[claims_engine.Verdict]:
     out = []
 
     tr = paper["train"]
-    out.append(_C["avg_abs_error"].evaluate(
+    out.append(CLAIMS["avg_abs_error"].evaluate(
         tr["sets_pct_seeds"],
         note=(f"Mean over {n} seeds of the error on the {m['n_sets']} sets; on every logged sample of the "
               f"same run, between the sets, {tr['all_pct']:.2f} %. Plain per-pattern descent at η = 0.9 "
               "creeps (Fig. S1); the paper's run length, signal and initial weights are not given.")))
 
     sw = paper.get("sweeps")
-    out.append(_C["avg_abs_error_sweeps"].evaluate(
+    out.append(CLAIMS["avg_abs_error_sweeps"].evaluate(
         None if sw is None else sw["sets_pct_seeds"],
         note=(f"This profile trains to {m['long_iterations']:,} presentations, short of the "
               f"{m['sweep_iterations']:,} this reading needs." if sw is None else
@@ -558,7 +557,7 @@ def claims(m: dict) -> list[claims_engine.Verdict]:
 
     pts = {float(x): v for x, v in zip(learn["x"], learn["sets_pct_seeds"])}
     path = " → ".join(f"{np.mean(v):.2f} % at {it:,}" for it, v in zip(learn["iterations"], learn["sets_pct_seeds"]))
-    out.append(_C["converges"].evaluate(
+    out.append(CLAIMS["converges"].evaluate(
         pts, note=(f"Mean error on the sets {path} iterations ({n} seeds; relative changes paired by seed; "
                    "the interval shown is that of the fall up to the paper's count).")))
 
@@ -575,11 +574,11 @@ def claims(m: dict) -> list[claims_engine.Verdict]:
         "cannot recover an angle that integrates every earlier slip (in a stick phase q2 is wherever the "
         "last slide left it)."))
 
-    out.append(_C["history_beats_time_input"].evaluate(
+    out.append(CLAIMS["history_beats_time_input"].evaluate(
         {"history network": hu["all_pct_seeds"], "time-input network": un["all_pct_seeds"]},
         note=f"Errors in % of the unseen run's passive range, {n} seeds each, paired by seed."))
 
-    out.append(_C["friction_uncertainty_hurts_models"].evaluate(
+    out.append(CLAIMS["friction_uncertainty_hurts_models"].evaluate(
         {"network": tr["all_pct_seeds"], "eqs. 2-3, friction off": phys["mis"]["train_pct"]},
         note=(f"Friction off by {m['model_error']:+.0%}; errors in % of the training run's passive range, "
               f"network over {n} seeds. On the unseen run the mis-identified model gives "

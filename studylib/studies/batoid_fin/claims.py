@@ -23,7 +23,7 @@ FILTER_GAIN = 0.075  # §IV.A "improves model accuracy by about 15%": at least h
 CUT_FACTOR = 3.0     # §V.D "significantly improved", 6.54° → 1.04° (6.3-fold) in Fig. 6: at least 3-fold
 SHARE_MAX = 0.5      # §V.E "a relatively small proportion of the total error": less than half of it
 
-CLAIMS = (
+CLAIMS = claims_engine.declare(
     claims_engine.Threshold(
         "mlp_accuracy", "The MLP's test accuracy (eq. 9) is above 95 %", paper_value=PAPER["mlp_acc"],
         op=">", threshold=ACC_FLOOR),
@@ -75,7 +75,6 @@ CLAIMS = (
         "above that of the sequence's true input replayed (the command error resolved on one sequence)",
         beyond=True, names=("VG1", "true input"), descending=True),
 )
-_C = {c.id: c for c in CLAIMS}
 
 
 def _undecidable(claim, why: str, ours=None, note: str = ""):
@@ -127,8 +126,8 @@ def _sweep_claims(res: dict) -> list:
     notes = {kind: f"{kind} validation accuracy by hidden layers (per seed): "
                    + "; ".join(f"{k}: {_pct(v)} %" for k, v in sw[kind].items()) + "." for kind in sw}
     m_sw, l_sw = sw["MLP"], sw["LSTM"]
-    out = [_C["mlp_saturates"].evaluate(m_sw, note=notes["MLP"])]
-    shallow = _C["shallow_mlp_fits_poorly"]
+    out = [CLAIMS["mlp_saturates"].evaluate(m_sw, note=notes["MLP"])]
+    shallow = CLAIMS["shallow_mlp_fits_poorly"]
     gaps = {f"{k} layer{'s' if k > 1 else ''}": list(np.subtract(m_sw[KNEE], m_sw[k]))
             for k in (1, 2) if k in m_sw and KNEE in m_sw}
     if KNEE not in m_sw or not gaps:
@@ -138,7 +137,7 @@ def _sweep_claims(res: dict) -> list:
     else:
         out.append(shallow.evaluate(gaps, note=f"Values: the {KNEE}-layer MLP's validation accuracy minus each "
                                                 f"shallow one's, paired by seed. {notes['MLP']}"))
-    out.append(_C["lstm_declines_with_depth"].evaluate(l_sw, note=notes["LSTM"]))
+    out.append(CLAIMS["lstm_declines_with_depth"].evaluate(l_sw, note=notes["LSTM"]))
     kinds = ("MLP", "MLP", "LSTM")
     return [_unless_capped(v, capped[k], cap) for v, k in zip(out, kinds)]
 
@@ -152,17 +151,17 @@ def claims(res: dict) -> list:
     n = len(mlp["seeds"])
     out = []
     for key, m in (("mlp", mlp), ("lstm", lstm)):
-        v = _C[f"{key}_accuracy"].evaluate(
+        v = CLAIMS[f"{key}_accuracy"].evaluate(
             m["test_acc"], note=f"Test accuracy per seed {_pct(m['test_acc'])} %, after "
                                 f"{', '.join(map(str, m['epochs_run']))} epochs.")
         out.append(_unless_capped(v, _capped(**{key.upper(): m}), cap))
-    out.append(_unless_capped(_C["mlp_ahead_of_lstm"].evaluate(
+    out.append(_unless_capped(CLAIMS["mlp_ahead_of_lstm"].evaluate(
         {"MLP": mlp["test_acc"], "LSTM": lstm["test_acc"]},
         note=f"Test accuracy on one test set, {n} seeds each, paired by seed."), _capped(MLP=mlp, LSTM=lstm), cap))
     # speed: a capped LSTM's count is a lower bound, which only makes the claim harder; a capped MLP's is not
     lower = (f" The LSTM reached the cap of {cap} epochs in some seed: its count is a lower bound."
              if _capped(LSTM=lstm) else "")
-    out.append(_unless_capped(_C["mlp_converges_faster"].evaluate(
+    out.append(_unless_capped(CLAIMS["mlp_converges_faster"].evaluate(
         {"MLP": mlp["epochs_run"], "LSTM": lstm["epochs_run"]},
         note=f"Epochs run per seed, MLP {mlp['epochs_run']}, LSTM {lstm['epochs_run']}; best epochs "
              f"{[b + 1 for b in mlp['best_epoch']]} vs {[b + 1 for b in lstm['best_epoch']]}.{lower}"),
@@ -172,7 +171,7 @@ def claims(res: dict) -> list:
     work = res.get("multiply_adds", {})
     times = ({"MLP": None, "LSTM": None} if c_m is None or c_l is None else
              {"MLP": [e * c_m for e in mlp["epochs_run"]], "LSTM": [e * c_l for e in lstm["epochs_run"]]})
-    out.append(_unless_capped(_C["mlp_trains_faster"].evaluate(
+    out.append(_unless_capped(CLAIMS["mlp_trains_faster"].evaluate(
         times, note=("The per-epoch costs were not measured." if times["MLP"] is None else
                      f"Seconds, per seed: epochs run × one epoch's cost, {c_m:.3f} s (MLP) and {c_l:.3f} s (LSTM), "
                      "the minimum of 3 one-epoch fits each, taken in turns in the notebook's process. Counted work per "
@@ -182,7 +181,7 @@ def claims(res: dict) -> list:
     out += _sweep_claims(res)
 
     gain = np.subtract(mlp["test_acc"], raw["test_acc"])
-    out.append(_unless_capped(_C["filter_improves_accuracy"].evaluate(
+    out.append(_unless_capped(CLAIMS["filter_improves_accuracy"].evaluate(
         {"filtered": mlp["test_acc"], "unfiltered": raw["test_acc"]},
         note=f"Test accuracy, paired by seed; gain per seed {_pct(gain)} points (the paper's 'about 15 %' read as "
              "points of accuracy; at 97 % a relative reading gives nearly the same)."
@@ -198,7 +197,7 @@ def claims(res: dict) -> list:
 
     pos, first = res["positions"], res["positions_first"]
     ratio = np.divide(pos["mean_before"], pos["mean_after"])
-    out.append(_unless_capped(_C["eq10_cuts_deviation"].evaluate(
+    out.append(_unless_capped(CLAIMS["eq10_cuts_deviation"].evaluate(
         {"after": pos["mean_after"], "before": pos["mean_before"]},
         note=f"Mean deviation (deg) over the test sequences, per MLP seed: before {_list(pos['mean_before'])}, "
              f"after {_list(pos['mean_after'])} (ratios {_list(ratio, 1)}); last node before "
@@ -217,14 +216,14 @@ def claims(res: dict) -> list:
     tests = (f"Intervals over the {len(v['vg1']['overall'])} tests of each group (each in a new tank state; "
              "Group 1 replays the first MLP seed's commands, as the paper replays its one model's), not over seeds.")
     g1, g2, g0 = (v[g]["overall_mean"] for g in GROUPS)
-    out.append(_unless_capped(_C["vg1_above_vg2"].evaluate(
+    out.append(_unless_capped(CLAIMS["vg1_above_vg2"].evaluate(
         {"VG1": q["vg1"], "VG2": q["vg2"]},
         note=f"Mean eq. 12 error over all channels scaled by their eq. 3 range, exact DTW: {g1:.2f} vs {g2:.2f} % "
              f"(fastdtw {v['vg1']['overall_mean_fast']:.2f} vs {v['vg2']['overall_mean_fast']:.2f}). {tests} The "
              "groups use different sequences, as in the paper, so their random errors differ too."), capped_vg, cap))
     d = claims_engine.difference(q["vg1"], q["vg2"], relative=True)  # VG2 / VG1 − 1
     share = claims_engine.Quantity(-d.mean, -d.hi, -d.lo, d.n)       # (VG1 − VG2) / VG1
-    out.append(_unless_capped(_C["gap_small_against_random"].evaluate(
+    out.append(_unless_capped(CLAIMS["gap_small_against_random"].evaluate(
         share, note=f"Values: (VG1 − VG2) / VG1 with {g1:.2f} and {g2:.2f} %; interval from the two groups' "
                     f"intervals{'' if share.finite else ' (unbounded: the interval of VG1 reaches zero)'}. {tests}"
                     + (" Negative: Group 1 lies below Group 2, so the gap does not measure a command error; it "
@@ -237,11 +236,11 @@ def claims(res: dict) -> list:
         for j in (2, 3, 4, 5):
             items[f"{label} {CHANNELS[j]}"] = list(ch[:, j] - worst_f)
         means.append(f"{label} " + ", ".join(f"{c} {e:.1f}" for c, e in zip(CHANNELS, v[g]["channels_mean"])))
-    out.append(_unless_capped(_C["torques_fz_match_better"].evaluate(
+    out.append(_unless_capped(CLAIMS["torques_fz_match_better"].evaluate(
         items, note="Values: each channel's eq. 12 error minus the smaller of F_x's and F_y's in the same test "
                     f"(percentage points; below 0 is better). Means per channel (%): {'; '.join(means)}. {tests}"),
         capped_vg, cap))
-    out.append(_unless_capped(_C["vg1_above_own_floor"].evaluate(
+    out.append(_unless_capped(CLAIMS["vg1_above_own_floor"].evaluate(
         {"VG1": q["vg1"], "true input": q["vg1_floor"]},
         note=f"Group 1's target replayed with the predicted and with its true commands: {g1:.2f} vs {g0:.2f} %. "
              f"{tests}"), capped_vg, cap))

@@ -1,23 +1,26 @@
 """Study 02's networks (section IV.B-C): the MLP and the LSTM, their ``n_seeds`` trainings and the
-layer sweep of Fig. 4 as one batch of jobs on ``studylib.parallel``, the counted training cost
+layer sweep of Fig. 4 as one batch of jobs through the shared cached map, the counted training cost
 (epochs × one epoch's measured cost, multiply-adds a window), and what of it goes to metrics and
 what to timings."""
 
 from __future__ import annotations
 
+import hashlib
+import inspect
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from functools import partial
 
 import numpy as np
 import torch
 
-from ... import metrics, parallel
+from ... import metrics
+from ...cache import Cache, array_digest, code_digest
 from ...dataset import Windows
 from ...learners import LSTMRegressor, MLPRegressor
 from ...params import StudyParams
 from ...trainer import TrainConfig
-from .data import Split
+from .data import NAME, Split
 
 PAPER_MLP_PARAMETERS = 47_901
 PARTS = ("train", "val", "test")
@@ -145,12 +148,50 @@ def _run_job(job: Job, splits: dict, P: StudyParams) -> dict:
     return out
 
 
+JOB_CODE = ("studylib.learners.mlp", "studylib.learners.lstm", "studylib.trainer", "studylib.metrics")
+JOB_FUNCTIONS = (train_config, make_model, inputs, fit, _run_job)
+TRAINING_FIELDS = ("seed", "batch_size", "lr", "patience", "hidden")  # what of P a training reads
+
+
+def job_code_digest() -> str:
+    """SHA-256 of the code a training runs: the learners, the trainer and the metrics (with the
+    studylib modules they import) and the source of :data:`JOB_FUNCTIONS`. Editing the figures, the
+    claims or a profile keeps the stored trainings; editing a learner retrains them."""
+    h = hashlib.sha256(code_digest(JOB_CODE).encode())
+    for fn in JOB_FUNCTIONS:
+        h.update(inspect.getsource(fn).encode())
+    return h.hexdigest()
+
+
+def split_digest(s: Split) -> str:
+    """The content of a split's windows and labels (:func:`studylib.cache.array_digest`)."""
+    return array_digest({f"{part}/{k}": getattr(getattr(s, part), k) for part in PARTS for k in ("X", "y")})
+
+
+def job_to_arrays(out: dict) -> dict:
+    """A training's ``{"summary", "pred"}`` as arrays for the cache (strings as unicode arrays)."""
+    return ({f"s/{k}": np.asarray(v) for k, v in out["summary"].items()}
+            | {f"p/{part}": np.asarray(v) for part, v in out["pred"].items()})
+
+
+def job_from_arrays(arrays: dict) -> dict:
+    """The inverse of :func:`job_to_arrays`."""
+    return {"summary": {k[2:]: (a.tolist() if a.ndim else a.item()) for k, a in arrays.items() if k[:2] == "s/"},
+            "pred": {k[2:]: a for k, a in arrays.items() if k[:2] == "p/"}}
+
+
 def train_all(splits: dict, P: StudyParams) -> dict:
-    """All trainings of :func:`jobs` in one ``studylib.parallel.map`` call: {"mlp", "lstm",
-    "mlp_raw"} → {"summary", "pred"} (the compared models, on the filtered data but "mlp_raw"),
-    and "sweep" → the Fig. 4 cells' summaries, MLP then LSTM, by layers."""
+    """All trainings of :func:`jobs` through the shared cached map (stored ones loaded, the others
+    trained on the executor and each stored as it finishes, so an interrupted run resumes):
+    {"mlp", "lstm", "mlp_raw"} → {"summary", "pred"} (the compared models, on the filtered data but
+    "mlp_raw"), and "sweep" → the Fig. 4 cells' summaries, MLP then LSTM, by layers. A training's
+    key: its job, its split's content, the fields of P it reads and :func:`job_code_digest`."""
     todo = jobs(P)
-    done = parallel.map(partial(_run_job, splits=splits, P=P), todo, desc="trainings")
+    digests, code = {k: split_digest(v) for k, v in splits.items()}, job_code_digest()
+    training = {f: getattr(P, f) for f in TRAINING_FIELDS}
+    keys = [{"job": asdict(j), "split": digests[j.data], "training": training, "code": code} for j in todo]
+    done = Cache(P.data_dir or None).map(f"{NAME}/trainings", keys, partial(_run_job, splits=splits, P=P), todo,
+                                         encode=job_to_arrays, decode=job_from_arrays, desc="trainings")
     groups: dict = {}
     for job, out in zip(todo, done):
         groups.setdefault((job.role, job.kind, job.layers), []).append((job.seeds, out))

@@ -142,7 +142,7 @@ def _paper_value(x):
 _PAPER = paper_results()
 _ORDER = "BiGAN, DualGAN, GAN, LSGAN, Base"
 
-CLAIMS = (
+CLAIMS = C.declare(
     # "For ID, the analytical model, which uses the mass properties estimated from CAD, performed the
     # worst with an RMSE of 0.4082 Nm"; Fetch: "The analytical model achieved an RMSE of 40.00" against
     # bests of 12.67-13.21. Tested method by method (each one's best below the analytical model).
@@ -206,7 +206,6 @@ CLAIMS = (
              "spread",
              paper_value="smallest σ", expected="interior", better="lower"),
 )
-_C = {c.id: c for c in CLAIMS}
 
 
 def _seeded(x):
@@ -233,13 +232,13 @@ def claims(T: dict, analytical: dict) -> list:
         unit = "N·m" if robot == "mico" else "N·m and N"
         r = analytical_ratios(T, robot, analytical[robot])
         bests = {m: best_test(T, robot, "id", [m]) for m in r}
-        out.append(_C[f"analytical_worst_{robot}"].evaluate(_seeded(r), note=(
+        out.append(CLAIMS[f"analytical_worst_{robot}"].evaluate(_seeded(r), note=(
             f"Analytical model {analytical[robot]:.4g} {unit} (paper {PAPER_ANALYTICAL[robot]:g}); best test RMSE, "
             f"mean over {seeds}: {_means(bests)}.")))
 
     bests = smallest_size_bests(T)
     s = _sizes(T, "mico", "ik")
-    out.append(_C["mico_ik_gans_beat_base_smallest"].evaluate(_seeded(bests), note=(
+    out.append(CLAIMS["mico_ik_gans_beat_base_smallest"].evaluate(_seeded(bests), note=(
         f"Best test RMSE (rad) at Da{s[0]}, mean over {seeds}: {_means(bests)}; GANs at σ "
         + ", ".join(f"{m} {'/'.join(f'{x:g}' for x in sorted({k[1] for k in T['mico']['ik'].get(m, {})}))}"
                     for m in GANS if T["mico"]["ik"].get(m)) + " (paper: GAN 0.39, Base 0.54).")))
@@ -249,38 +248,38 @@ def claims(T: dict, analytical: dict) -> list:
     note = ("(Base − GAN) / Base test RMSE, mean over " + seeds + ": "
             + ", ".join(f"Da{k} {np.mean(v):+.3f}" for k, v in a.items() if v is not None)
             + (" (paper Da1 +0.278, Da6 −0.062)." if len(s) > 1 else "; a single data size: no change to measure."))
-    out.append(_C["mico_ik_advantage_shrinks"].evaluate(_seeded(adv), note=note))
+    out.append(CLAIMS["mico_ik_advantage_shrinks"].evaluate(_seeded(adv), note=note))
 
     bests = {m: best_test(T, "mico", "ik", [m], s[-1]) for m in _methods(T, "mico", "ik")}
-    out.append(_C["mico_ik_all_similar_at_full"].evaluate(_seeded(spread_at_largest(T)), note=(
+    out.append(CLAIMS["mico_ik_all_similar_at_full"].evaluate(_seeded(spread_at_largest(T)), note=(
         f"Values: the spread per seed. Best test RMSE (rad) at Da{s[-1]}, mean over {seeds}: {_means(bests)} "
         f"(paper at Da6: 0.16 to 0.18).")))
 
     s_id = _sizes(T, "mico", "id")
-    out.append(_C["mico_id_base_ahead"].evaluate(_seeded(base_leads(T)), note=(
+    out.append(CLAIMS["mico_id_base_ahead"].evaluate(_seeded(base_leads(T)), note=(
         f"Base / best GAN test RMSE (N·m) by size, means over {seeds}: "
         + ", ".join(f"Da{k} {np.mean(best_test(T, 'mico', 'id', [BASE], k)):.4g} / "
                     f"{np.mean(best_test(T, 'mico', 'id', GANS, k)):.4g}" for k in s_id)
         + " (paper Da6: 0.14 / 0.22).")))
 
     g, b = best_test(T, "fetch", "ik", GANS), best_test(T, "fetch", "ik", [BASE])
-    out.append(_C["fetch_ik_similar"].evaluate(_seeded(gan_vs_base(T)), note=(
+    out.append(CLAIMS["fetch_ik_similar"].evaluate(_seeded(gan_vs_base(T)), note=(
         f"Best test RMSE (rad and m, pooled), mean over {seeds}: GANs {np.mean(g):.4g}, Base {np.mean(b):.4g} "
         f"(paper 0.91, 0.89).")))
 
     runs = gan_runs_ahead(T)
     n_cells = sum(len(T["fetch"]["id"].get(m, {})) for m in GANS)
-    out.append(_C["fetch_id_most_gan_runs_ahead"].evaluate(_seeded(runs), note=(
+    out.append(CLAIMS["fetch_id_most_gan_runs_ahead"].evaluate(_seeded(runs), note=(
         f"Values: the fraction of the {n_cells} GAN cells ahead, per seed. Best test RMSE, mean over {seeds}: "
         f"GANs {np.mean(best_test(T, 'fetch', 'id', GANS)):.4g}, Base {np.mean(best_test(T, 'fetch', 'id', [BASE])):.4g}"
         f" (paper 12.67, 12.92; its own table has 61 of 96 GAN cells ahead, which is 'most', not 'almost all').")))
 
     n_groups = sum(len(_sizes(T, r, t)) for r in T for t in T[r])
-    out.append(_C["hidden_overfitting"].evaluate(_seeded(hidden_overfitting(T)), note=(
+    out.append(CLAIMS["hidden_overfitting"].evaluate(_seeded(hidden_overfitting(T)), note=(
         f"Values: the fraction of the {n_groups} groups, per seed.")))
 
     falls = error_falls(T)
-    out.append(_C["error_falls_with_size"].evaluate(_seeded(falls), note=(
+    out.append(CLAIMS["error_falls_with_size"].evaluate(_seeded(falls), note=(
         "Values: the fraction, per seed, of (robot, task, method). The paper's Tables 4/5 have it for 18 of 20."
         if falls is not None else "This profile's grid has a single data size.")))
 
@@ -294,5 +293,5 @@ def claims(T: dict, analytical: dict) -> list:
     else:
         note = (f"This profile runs the GANs on the Fetch ID at σ {', '.join(f'{x:g}' for x in info['sigmas'])}: "
                 "no interior σ to compare with the edges.")
-    out.append(_C["intermediate_sigma_fetch_id"].evaluate(_seeded(values), note=note))
+    out.append(CLAIMS["intermediate_sigma_fetch_id"].evaluate(_seeded(values), note=note))
     return out

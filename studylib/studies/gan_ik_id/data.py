@@ -17,7 +17,7 @@ from ...params import StudyParams
 from ...plants import arms
 from ...plants.arms import FetchParams, FetchPlant, MicoParams, MicoPlant, postprocess
 from ...results import markdown_table
-from ...seeds import child_seed
+from ...seeds import child_seed, child_stream
 
 NAME = "05_gan_ik_id"
 ROBOTS = ("mico", "fetch")
@@ -169,13 +169,13 @@ def split_counts(size: int, data_unit: int, val_fraction: float) -> tuple[int, i
 def size_split(n_pool: int, size: int, data_unit: int, val_fraction: float, seed: int
                ) -> tuple[np.ndarray, np.ndarray]:
     """Indices (train, validation) into the pool for data size ``size`` ("Da#", in units of
-    ``data_unit`` samples): the first size × data_unit of one seeded permutation of the pool
-    (so Da1 ⊂ Da2 ⊂ ...), of which ``val_fraction`` (paper: 20 %) validates."""
+    ``data_unit`` samples): the first size × data_unit of one permutation of the pool, the
+    "split" stream of ``seed`` (so Da1 ⊂ Da2 ⊂ ...), of which ``val_fraction`` (paper: 20 %) validates."""
     n_train, n_val = split_counts(size, data_unit, val_fraction)
     n = n_train + n_val
     if n > n_pool:
         raise ValueError(f"size {size} × {data_unit} = {n} samples, but the pool holds {n_pool}")
-    idx = np.random.default_rng(seed).permutation(n_pool)[:n]
+    idx = child_stream(seed, "split").permutation(n_pool)[:n]
     return idx[n_val:], idx[:n_val]
 
 

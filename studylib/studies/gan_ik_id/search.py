@@ -8,6 +8,7 @@ import numpy as np
 from hyperopt import hp
 
 from ...params import StudyParams
+from ...seeds import child_stream
 from .data import ROBOTS, TASKS
 from .models import BASE, METHODS, net_config
 from .sweep import run_sweep
@@ -56,7 +57,7 @@ def tune(P: StudyParams, data: dict, evals: int | None = None, space: dict | Non
         hs = {k: hp.choice(k, list(v)) for k, v in space.items()}
         trials = hyperopt.Trials()
         hyperopt.fmin(objective, hs, algo=hyperopt.tpe.suggest, max_evals=evals, trials=trials,
-                      rstate=np.random.default_rng(P.seed), show_progressbar=False)
+                      rstate=child_stream(P.seed, "tpe", task), show_progressbar=False)
         best[task] = min(log, key=lambda al: al[1])[0]
         trials_out[task] = log
     return best, trials_out

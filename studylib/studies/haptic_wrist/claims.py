@@ -45,7 +45,7 @@ def _paper_ratio(a: str, b: str, part: str = "test") -> float:
     return round(PAPER_TABLE1[a][f"{part}_rmse"] / PAPER_TABLE1[b][f"{part}_rmse"], 4)
 
 
-CLAIMS = (
+CLAIMS = engine.declare(
     engine.Band(
         "q_alone_suffices",
         f"Adding the velocities to the positions changes little: the test RMSE with q alone is within "
@@ -102,7 +102,6 @@ CLAIMS = (
         f"tracks at least {FF_GAIN:g}× worse than PD + the exact model (RMSE ratio; no learner involved)",
         beyond=True, op=">=", threshold=FF_GAIN),
 )
-_C = {c.id: c for c in CLAIMS}
 
 
 # == the scorecard ===============================================================================
@@ -132,10 +131,10 @@ def learner_verdicts(rows: dict) -> dict[str, engine.Verdict]:
     ``*_seeds``}): Table II itself, or one level of the noise sweep."""
     per = lambda key, names: {k: _seeds(rows[k], key) for k in names}  # noqa: E731
     return {
-        "mlp_beats_lm_mlp": _C["mlp_beats_lm_mlp"].evaluate(per("test_rmse", LEARNERS[:2])),
-        "mlp_beats_rbf": _C["mlp_beats_rbf"].evaluate(per("test_rmse", LEARNERS[::2])),
-        "rbf_fits_train_best": _C["rbf_fits_train_best"].evaluate(per("train_rmse", LEARNERS)),
-        "error_level": _C["error_level"].evaluate(_seeds(rows[LEARNERS[0]], "test_nrmse")),
+        "mlp_beats_lm_mlp": CLAIMS["mlp_beats_lm_mlp"].evaluate(per("test_rmse", LEARNERS[:2])),
+        "mlp_beats_rbf": CLAIMS["mlp_beats_rbf"].evaluate(per("test_rmse", LEARNERS[::2])),
+        "rbf_fits_train_best": CLAIMS["rbf_fits_train_best"].evaluate(per("train_rmse", LEARNERS)),
+        "error_level": CLAIMS["error_level"].evaluate(_seeds(rows[LEARNERS[0]], "test_nrmse")),
     }
 
 
@@ -154,7 +153,7 @@ def paper_claims(t1: dict, t2: dict, decomp: dict, tc: dict) -> list[engine.Verd
     out = []
 
     o_q = ratio(t1, "q", "q,dq")
-    v = _C["q_alone_suffices"].evaluate(_ratio(test["q"], test["q,dq"]))
+    v = CLAIMS["q_alone_suffices"].evaluate(_ratio(test["q"], test["q,dq"]))
     diff = t1["q"]["test_rmse"] - t1["q,dq"]["test_rmse"]
     out.append(_noted(
         v, one,
@@ -168,7 +167,7 @@ def paper_claims(t1: dict, t2: dict, decomp: dict, tc: dict) -> list[engine.Verd
          + f"that is {abs(diff):.2g} N·m (test NRMSE {t1['q']['test_nrmse']:.4f} vs {t1['q,dq']['test_nrmse']:.4f}; "
          f"the paper's differ by {T1['q']['test_nrmse'] - T1['q,dq']['test_nrmse']:.4f}).")))
 
-    v = _C["dq_alone_worse"].evaluate({"dq / q,dq": _ratio(test["dq"], test["q,dq"]),
+    v = CLAIMS["dq_alone_worse"].evaluate({"dq / q,dq": _ratio(test["dq"], test["q,dq"]),
                                        "dq / q": _ratio(test["dq"], test["q"])})
     out.append(_noted(
         v, one, f"q̇ alone has {ratio(t1, 'dq', 'q,dq'):.2f}× the test error of q, q̇ (ratio of the means).",
@@ -176,7 +175,7 @@ def paper_claims(t1: dict, t2: dict, decomp: dict, tc: dict) -> list[engine.Verd
         f"{arr['median_abs_qd']:.2g} rad/s: q̇ carries little information about it."
         if v.holds and arr["gravity_r2"] >= 0.9 else ""))
 
-    v = _C["no_overfitting"].evaluate({f: _ratio(test[f], _seeds(t1[f], "train_rmse")) for f in FEATURES})
+    v = CLAIMS["no_overfitting"].evaluate({f: _ratio(test[f], _seeds(t1[f], "train_rmse")) for f in FEATURES})
     gap, worst = max((t1[f]["test_rmse"] / t1[f]["train_rmse"], f) for f in FEATURES)
     out.append(_noted(
         v, one,
@@ -223,7 +222,7 @@ def closed_loop_claims(cl: dict) -> list[engine.Verdict]:
     out = []
     ratio = rm["pd_arrival_mlp"] / rm["pd_gravity"]
     arr = seeds("pd_arrival_mlp")
-    v = _C["cl_arrival_model_is_gravity_comp"].evaluate(
+    v = CLAIMS["cl_arrival_model_is_gravity_comp"].evaluate(
         None if arr is None else (np.asarray(arr) / rm["pd_gravity"]).tolist())
     out.append(_noted(
         v, one,
@@ -235,7 +234,7 @@ def closed_loop_claims(cl: dict) -> list[engine.Verdict]:
         ("The arrival model does worse than gravity compensation: fed q̇_ref far outside the "
          "|q̇| < 0.01 rad/s it was trained on, it extrapolates."
          if ratio > 1 else "The arrival model does better than gravity compensation alone.")))
-    v = _C["cl_motion_model_tracks_better"].evaluate({"PD + motion MLP": seeds("pd_motion_mlp"),
+    v = CLAIMS["cl_motion_model_tracks_better"].evaluate({"PD + motion MLP": seeds("pd_motion_mlp"),
                                                       "PD + arrival MLP": arr})
     out.append(_noted(
         v, one,
@@ -243,7 +242,7 @@ def closed_loop_claims(cl: dict) -> list[engine.Verdict]:
         f"and PD + exact model {1e3 * rm['pd_exact']:.3g} mrad; its feedforward is "
         f"{c['pd_motion_mlp']['ff_rmse']:.2g} N·m RMS off the exact torques (arrival model: "
         f"{c['pd_arrival_mlp']['ff_rmse']:.2g})."))
-    out.append(_C["cl_feedforward_matters"].evaluate(
+    out.append(CLAIMS["cl_feedforward_matters"].evaluate(
         rm["pd"] / rm["pd_exact"],
         note=f"PD alone {1e3 * rm['pd']:.3g} mrad, PD + exact model {1e3 * rm['pd_exact']:.3g} mrad "
              f"(gains kp = {', '.join(f'{v:.3g}' for v in cl['kp'])} N·m/rad)."))

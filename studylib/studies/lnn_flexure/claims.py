@@ -25,7 +25,7 @@ MISFIT = 0.10     # §3.2 "The force misfit is less than about 10% compared to t
 MISFIT_FACTOR = 3.0  # RMS ΔF / RMS F within a factor 3 of 0.10
 LNN_FLAT_FROM, LNN_FLAT_TO = 14_000, 35_000  # §3.3 "hardly changes when using 14,000 or 35,000 samples"
 
-CLAIMS = (
+CLAIMS = claims_engine.declare(
     claims_engine.Threshold(
         "wb_identifiable",
         f"At most 12 of the white box's 17 parameters (13 physical, 2×2 offsets) are identifiable: with more "
@@ -98,7 +98,6 @@ CLAIMS = (
         "inner MAE on the test trajectories)",
         beyond=True, names=("LNN", "plain FNN")),
 )
-_C = {c.id: c for c in CLAIMS}
 
 
 def _n_weights(label: str) -> int:
@@ -130,26 +129,30 @@ def claims(wbm: dict, lnn: dict, fnn: dict, t1: dict, test: dict, cl: dict, ex: 
     out = []
     # -- white box (deterministic)
     r = wbm["rank"]
-    out.append(_C["wb_identifiable"].evaluate(r, note=(
+    out.append(CLAIMS["wb_identifiable"].evaluate(r, note=(
         f"r* = {r}; singular values of the column-scaled Φ relative to the largest: smallest "
         f"{min(wbm['singular_values']):.2g}; residual RMS at r*: {wbm['residual_rms'][r - 1]:.3g} N, with all 17: "
         f"{wbm['residual_rms'][-1]:.3g} N.")))
-    peak = wbm["misfit_peak_ratio_xy"]
-    out.append(_C["wb_misfit_10pct"].evaluate(float(wbm["misfit_ratio"]), note=(
+    peak, misfit = wbm["misfit_peak_ratio_xy"], float(wbm["misfit_ratio"])
+    claim = CLAIMS["wb_misfit_10pct"]
+    where = ("below the band: our plant's unmodelled effects are smaller than the real set-up's" if misfit < claim.lo
+             else "above the band: the white box misses more than the paper's" if misfit > claim.hi
+             else f"inside the band, {misfit / MISFIT:.2g} times the paper's 10 %")
+    out.append(claim.evaluate(misfit, note=(
         f"Peak |ΔF| / peak |F| per force: F_x {peak[0]:.3g}, F_y {peak[1]:.3g}. The paper's words are \"less than "
         "about 10 %\" and \"somewhat larger than expected\": a misfit near 10 %, which a near-perfect model does "
-        "not reproduce; below the band, our plant's unmodelled effects are smaller than the real set-up's.")))
+        f"not reproduce. Ours is {misfit:.3g}, {where}.")))
     # -- LNN side studies (per seed, same data and seeds within a grid: paired)
     act = lnn["activation"]
-    out.append(_C["lnn_tanh_preferred"].evaluate({a: v["mae_seeds"] for a, v in act.items()},
+    out.append(CLAIMS["lnn_tanh_preferred"].evaluate({a: v["mae_seeds"] for a, v in act.items()},
                                                  note=_activation_note(act)))
     size = lnn["size"]
-    out.append(_C["lnn_size_8x32"].evaluate({k: v["mae_seeds"] for k, v in size.items()}, note=(
+    out.append(CLAIMS["lnn_size_8x32"].evaluate({k: v["mae_seeds"] for k, v in size.items()}, note=(
         "Validation MAE per seed (N): " + "; ".join(f"{k} {_seeds_text(v['mae_seeds'])}" for k, v in size.items())
         + ". The paper reads the best of 10 seeds; the engine compares the seeds' means with their interval.")))
     smp, nominal = lnn["samples"], lnn["samples_nominal"]
     curve = {nominal[n]: smp[n]["eval_mae_seeds"] for n in sorted(smp)}
-    out.append(_C["lnn_flat_above_14k"].evaluate(curve, note=(
+    out.append(CLAIMS["lnn_flat_above_14k"].evaluate(curve, note=(
         f"MAE per seed on the common validation set ({lnn['n_eval']} samples) by training samples: "
         + "; ".join(f"{lnn['samples_train'][n]} {_seeds_text(smp[n]['eval_mae_seeds'])} N" for n in sorted(smp))
         + " (x is the nominal 70 % of each count).")))
@@ -169,13 +172,13 @@ def claims(wbm: dict, lnn: dict, fnn: dict, t1: dict, test: dict, cl: dict, ex: 
                 "on the same study subset, test on the ten test trajectories.")
     else:
         items, note = {}, f"The grid has no net larger than the chosen {chosen} beside it."
-    out.append(_C["fnn_large_overfits"].evaluate(items, note=note))
+    out.append(CLAIMS["fnn_large_overfits"].evaluate(items, note=note))
     fa = fnn["activation"]
-    out.append(_C["fnn_tanh_preferred"].evaluate({a: v["mae_seeds"] for a, v in fa.items()}, note=(
+    out.append(CLAIMS["fnn_tanh_preferred"].evaluate({a: v["mae_seeds"] for a, v in fa.items()}, note=(
         _activation_note(fa) + " The paper does not list the activations it tried for the FNN; these are the four "
         "of its LNN study (§3.4 says it follows a similar procedure).")))
     fsm = fnn["samples"]
-    out.append(_C["fnn_more_samples_help"].evaluate({n: fsm[n]["test_mae_seeds"] for n in sorted(fsm)}, note=(
+    out.append(CLAIMS["fnn_more_samples_help"].evaluate({n: fsm[n]["test_mae_seeds"] for n in sorted(fsm)}, note=(
         "Test MAE per seed by samples (N): " + "; ".join(f"{n} {_seeds_text(fsm[n]['test_mae_seeds'])}"
                                                        for n in sorted(fsm))
         + ". Test, not validation: the ten test trajectories are one set for every count, where each count's "
@@ -183,32 +186,32 @@ def claims(wbm: dict, lnn: dict, fnn: dict, t1: dict, test: dict, cl: dict, ex: 
     # -- Table 1: the chosen LNN (best of its seeds) with each seed of the chosen FNN
     seeds = t1["LNN+FNN per seed"]
     L, W = t1["LNN"]["val_mae"], t1["white box"]["val_mae"]
-    out.append(_C["table1_lnn_fnn_best"].evaluate(
+    out.append(CLAIMS["table1_lnn_fnn_best"].evaluate(
         {"LNN − LNN+FNN": [L - x for x in seeds["val_mae"]], "white box − LNN+FNN": [W - x for x in seeds["val_mae"]]},
         note=f"Validation MAE (N): LNN {_g(L)}, white box {_g(W)}, LNN+FNN per FNN seed {_seeds_text(seeds['val_mae'])} "
              "(on the chosen LNN, the best of its seeds: the interval covers the FNN's seeds)."))
     px, py = t1["peak_force_xy"]
-    out.append(_C["table1_below_2pct"].evaluate(
+    out.append(CLAIMS["table1_below_2pct"].evaluate(
         {"F_x": [x / px for x in seeds["val_mae_x"]], "F_y": [y / py for y in seeds["val_mae_y"]]},
         note=f"Peak |F_x|, |F_y| {_g(px)}, {_g(py)} N; validation MAE per FNN seed F_x {_seeds_text(seeds['val_mae_x'])}, "
              f"F_y {_seeds_text(seeds['val_mae_y'])} N."))
     # -- offline test
-    out.append(_C["test_nn_below_wb"].evaluate({"LNN+FNN": test["nn_mae_seeds"], "white box": test["wb_mae"]}, note=(
+    out.append(CLAIMS["test_nn_below_wb"].evaluate({"LNN+FNN": test["nn_mae_seeds"], "white box": test["wb_mae"]}, note=(
         f"Offset-corrected MAE, mean of the ten sets (N): LNN+FNN per FNN seed {_seeds_text(test['nn_mae_seeds'])}, "
         f"white box {_g(test['wb_mae'])}; ratio {test['ratio']:.3g} with the chosen seed (paper 0.0505 / 0.0794 = "
         "0.64).")))
     # -- closed loop
     ps = cl["pd_nn_seeds"]
-    out.append(_C["ff_cuts_error_90pct"].evaluate({"white box": cl["pd_wb"]["reduction"], "LNN+FNN": ps["reduction"]},
+    out.append(CLAIMS["ff_cuts_error_90pct"].evaluate({"white box": cl["pd_wb"]["reduction"], "LNN+FNN": ps["reduction"]},
                                                   note=(
         f"RMS tracking error (mrad): PD alone {1e3 * cl['pd']['rms_error']:.3g}, white box "
         f"{1e3 * cl['pd_wb']['rms_error']:.3g}, LNN+FNN per FNN seed {_seeds_text(1e3 * np.asarray(ps['rms_error']))}.")))
-    out.append(_C["fb_much_smaller"].evaluate(ps["fb_over_ff"], note=(
+    out.append(CLAIMS["fb_much_smaller"].evaluate(ps["fb_over_ff"], note=(
         f"Per FNN seed {_seeds_text(ps['fb_over_ff'])}; with the white-box feedforward {_g(cl['pd_wb']['fb_over_ff'])}.")))
     # -- extrapolation (beyond the paper)
     gl, gf = ex["lnn"]["growth_seeds"], ex["fnn"]["growth_seeds"]
     lo, fo = np.mean(ex["lnn"]["outer_mae_seeds"]), np.mean(ex["fnn"]["outer_mae_seeds"])
-    out.append(_C["lnn_extrapolates_better"].evaluate({"LNN": gl, "plain FNN": gf}, note=(
+    out.append(CLAIMS["lnn_extrapolates_better"].evaluate({"LNN": gl, "plain FNN": gf}, note=(
         f"Growth per seed: LNN {_seeds_text(gl)}, FNN {_seeds_text(gf)}. Inner / outer MAE, mean over seeds: LNN "
         f"{_g(np.mean(ex['lnn']['inner_mae_seeds']))} / {_g(lo)} N, FNN {_g(np.mean(ex['fnn']['inner_mae_seeds']))} / "
         f"{_g(fo)} N; inner radius {1e3 * ex['radius_m']:.3g} mm."

@@ -5,13 +5,13 @@ side studies, the combined LNN+FNN, and the numeric part of the results (metrics
 from __future__ import annotations
 
 import hashlib
+import inspect
 import time
 from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
-from ... import parallel
-from ...cache import array_digest
+from ...cache import Cache, array_digest, code_digest
 from ...dataset import Dataset
 from ...identification import svd_identify
 from ...learners import MLPRegressor
@@ -19,7 +19,7 @@ from ...learners.delan import DeLaNRegressor
 from ...params import StudyParams
 from ...seeds import child_stream
 from ...trainer import TrainConfig, set_seed
-from .data import Data, Subset, features, inner_mask, mae, split_subset, subsample, xy_of
+from .data import NAME, Data, Subset, features, inner_mask, mae, split_subset, subsample, xy_of
 
 LNN_ACTIVATIONS = ("softplus", "sigmoid", "relu", "tanh")    # section 3.3, on 6 × 32
 # Section 3.4 names no FNN candidates, only that "a similar procedure" to section 3.3's is followed:
@@ -265,12 +265,54 @@ def job_key(job) -> str:
     return h.hexdigest()
 
 
-def run_jobs(jobs: list, P: StudyParams, desc: str) -> list[dict]:
-    """Jobs through ``parallel.map`` (both cores), largest first for balance; results in input order.
+JOB_CODE = ("studylib.learners.delan", "studylib.learners.mlp", "studylib.trainer")
+JOB_FUNCTIONS = (lr_schedule, _config, make_lnn, seed_summary, run_lnn_job, make_fnn, run_fnn_job, _run_job)
 
-    Identical jobs (:func:`job_key`; e.g. the size study's 8 × 32 cell and the chosen LNN, when
-    their seeds and epochs agree, as in the paper profile) train once and share the result; each
-    keeps its own label."""
+
+def job_code_digest() -> str:
+    """SHA-256 of the code a training job runs: the two learners and the trainer (with every
+    studylib module they import) and the source of the functions above that build and score the
+    job (:data:`JOB_FUNCTIONS`). Editing the figures, the claims or a profile keeps the stored
+    trainings; editing a learner retrains them."""
+    h = hashlib.sha256(code_digest(JOB_CODE).encode())
+    for fn in JOB_FUNCTIONS:
+        h.update(inspect.getsource(fn).encode())
+    return h.hexdigest()
+
+
+def job_to_arrays(result: dict) -> dict:
+    """A job's result as arrays for the cache: its numbers (``r/...``) and, where kept, the fitted
+    learner (``lnn/...``: the DeLaN; ``fnn/...``: the seed-batched MLP, whose best seed is the
+    one-seed ``model`` again on loading)."""
+    arrays = {f"r/{k}": np.asarray(v) for k, v in result.items() if k not in ("label", "model", "fit")}
+    if "fit" in result:
+        arrays |= {f"fnn/{k}": v for k, v in result["fit"].to_arrays().items()}
+    elif "model" in result:
+        arrays |= {f"lnn/{k}": v for k, v in result["model"].to_arrays().items()}
+    return arrays
+
+
+def job_from_arrays(job, arrays: dict) -> dict:
+    """The inverse of :func:`job_to_arrays` for ``job`` (whose unfitted learner the stored one is
+    loaded into)."""
+    out = {k[2:]: (a.tolist() if a.ndim else a.item()) for k, a in arrays.items() if k.startswith("r/")}
+    part = {k.split("/", 1)[1]: a for k, a in arrays.items() if k.startswith(("lnn/", "fnn/"))}
+    if part and isinstance(job, LNNJob):
+        out["model"] = make_lnn(job).load_arrays(part)
+    elif part:
+        out["fit"] = make_fnn(job).load_arrays(part)
+        out["model"] = out["fit"].for_seed(job.seed + out["best"])
+    return out
+
+
+def run_jobs(jobs: list, P: StudyParams, desc: str) -> list[dict]:
+    """Jobs through the shared cached map: stored trainings are loaded, the others trained on the
+    executor (both cores, largest first for balance) and each stored as it finishes, so an
+    interrupted run (a paper profile of hours) resumes where it stopped. Results in input order.
+
+    A job's key is :func:`job_key` and :func:`job_code_digest`. Identical jobs (e.g. the size
+    study's 8 × 32 cell and the chosen LNN, when their seeds and epochs agree, as in the paper
+    profile) train once and share the result; each keeps its own label."""
 
     keys = [job_key(j) for j in jobs]
     unique: dict[str, object] = {}
@@ -280,10 +322,12 @@ def run_jobs(jobs: list, P: StudyParams, desc: str) -> list[dict]:
     cost = [len(j.X) * sum(j.epochs) * j.n_seeds * (j.layers * j.neurons ** 2 if isinstance(j, LNNJob)
                                                      else 0.3 * j.layers * j.neurons ** 2 + 50)
             for j in todo]
-    order = np.argsort(cost)[::-1]
-    res = parallel.map(_run_job, [todo[i] for i in order], jobs=None if len(todo) > 1 else 1,
-                       desc=desc if P.progress else None)
-    done = {job_key(todo[i]): res[n] for n, i in enumerate(order)}
+    order = [todo[i] for i in np.argsort(cost)[::-1]]
+    code = job_code_digest()
+    stored = Cache(P.data_dir or None).map(
+        f"{NAME}/trainings", [{"job": job_key(j), "keep_model": j.keep_model, "code": code} for j in order],
+        _run_job, order, encode=job_to_arrays, desc=desc if P.progress else None)
+    done = {job_key(j): job_from_arrays(j, a) for j, a in zip(order, stored)}
     return [done[k] | {"label": j.label} for j, k in zip(jobs, keys)]
 
 
