@@ -1,0 +1,162 @@
+"""Study 03's network (section 4, eqs. 5-14): the 3-25-1 sigmoid net and the generalised delta
+rule, vectorised across seeds (one pattern per seed per iteration), its errors and the training
+runs of the notebook."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ...params import StudyParams
+from ...progress import tqdm
+from ...seeds import child_stream
+from .data import MinMax
+
+
+# -- the generalised delta rule (eqs. 5-14) -------------------------------------------------------
+def sigmoid(x):
+    """Eq. 7."""
+    return 1.0 / (1.0 + np.exp(-x))
+
+
+@dataclass
+class Net:
+    """S networks of one hidden sigmoid layer and one sigmoid output, trained side by side.
+
+    W_ij: (S, n_in + 1, H) input → hidden; W_jk: (S, H + 1) hidden → output. The last row of
+    each is the weight from an always-on unit (output 1), i.e. the units' thresholds: eqs. 5-14
+    are written without them; as usual they are learnt as one more input with the same rule.
+    """
+
+    W_ij: np.ndarray
+    W_jk: np.ndarray
+
+    @classmethod
+    def init(cls, n_in: int, hidden: int, n_seeds: int, init_range: float, seed: int) -> "Net":
+        rng = np.random.default_rng(seed)
+        return cls(rng.uniform(-init_range, init_range, (n_seeds, n_in + 1, hidden)),
+                   rng.uniform(-init_range, init_range, (n_seeds, hidden + 1)))
+
+    def forward(self, X):
+        """Hidden outputs O_j (S, N, H) and outputs O_k (S, N) for inputs X (N, n_in) or (S, N, n_in)."""
+        X = np.asarray(X, dtype=float)
+        if X.ndim == 2:
+            X = np.broadcast_to(X, (self.W_ij.shape[0],) + X.shape)
+        Xb = np.concatenate([X, np.ones(X.shape[:-1] + (1,))], axis=-1)
+        O_j = sigmoid(Xb @ self.W_ij)                                   # eqs. 5-7
+        O_k = sigmoid(O_j @ self.W_jk[:, :-1, None] + self.W_jk[:, -1:, None])[..., 0]
+        return O_j, O_k
+
+    def predict(self, X) -> np.ndarray:
+        """Outputs (S, N) in scaled units."""
+        return self.forward(X)[1]
+
+
+def delta_rule_step(net: Net, x: np.ndarray, d: np.ndarray, lr: float) -> np.ndarray:
+    """One per-pattern update of every network in place (eqs. 5-14); returns the errors e_k (S,).
+
+    x: (S, n_in) one input pattern per network, d: (S,) its desired output. Forward pass (eqs.
+    5-7); output delta δ_k = O_k(1 − O_k)(d − O_k) (eq. 11); hidden deltas
+    δ_j = O_j(1 − O_j) δ_k W_jk (eq. 12, with the weights before this update); then
+    W_ij += η δ_j O_i (eq. 13) and W_jk += η δ_k O_j (eq. 14, eq. 10's ΔW).
+    """
+    W_ij, W_jk = net.W_ij, net.W_jk
+    S = W_ij.shape[0]
+    O_i = np.empty((S, x.shape[1] + 1))
+    O_i[:, :-1] = x
+    O_i[:, -1] = 1.0
+    O_j = np.empty((S, W_jk.shape[1]))
+    O_j[:, :-1] = 1.0 / (1.0 + np.exp(-np.einsum("si,sij->sj", O_i, W_ij)))
+    O_j[:, -1] = 1.0
+    O_k = 1.0 / (1.0 + np.exp(-np.einsum("sj,sj->s", O_j, W_jk)))
+    e_k = d - O_k                                                       # eq. 8
+    delta_k = O_k * (1.0 - O_k) * e_k                                   # eq. 11
+    h = O_j[:, :-1]
+    delta_j = h * (1.0 - h) * (delta_k[:, None] * W_jk[:, :-1])         # eq. 12
+    W_jk += lr * delta_k[:, None] * O_j                                 # eq. 14
+    W_ij += lr * O_i[:, :, None] * delta_j[:, None, :]                  # eq. 13
+    return e_k
+
+
+def error_E(net: Net, X, d) -> np.ndarray:
+    """Eq. 9 summed over the patterns, per network (S,)."""
+    return 0.5 * ((np.asarray(d)[None, :] - net.predict(X)) ** 2).sum(axis=1)
+
+
+def abs_error_pct(y, yhat, span: float) -> np.ndarray:
+    """Average absolute error in percent of ``span`` (the passive angle's range): (…,)."""
+    return 100.0 * np.mean(np.abs(np.asarray(yhat) - np.asarray(y)), axis=-1) / span
+
+
+@dataclass
+class Fit:
+    """A trained set of networks with its scalers and learning curve (Fig. 7)."""
+
+    net: Net
+    x_scale: MinMax
+    y_scale: MinMax
+    curve_iter: np.ndarray      # (R,) iteration counts
+    curve_pct: np.ndarray       # (R, S) average absolute error (% of the passive range) on the sets
+    wall_s: float
+    checkpoints: dict = field(default_factory=dict)   # {iteration: Net} copies taken on the way
+
+    def at(self, iteration: int) -> "Fit":
+        """This fit with the weights it had after ``iteration`` updates (a checkpoint)."""
+        return replace(self, net=self.checkpoints[iteration])
+
+    def curve_until(self, iteration: int) -> tuple[np.ndarray, np.ndarray]:
+        keep = self.curve_iter <= iteration
+        return self.curve_iter[keep], self.curve_pct[keep]
+
+    @property
+    def span(self) -> float:
+        return float(self.y_scale.hi[0] - self.y_scale.lo[0])
+
+    @property
+    def iterations_per_s(self) -> float:
+        """Delta-rule iterations (of all seeds at once) per wall second of the training."""
+        return int(self.curve_iter[-1]) / self.wall_s
+
+    def predict(self, X) -> np.ndarray:
+        """Passive angle (S, N) rad for raw inputs X (N, n_in)."""
+        return self.y_scale.inverse(self.net.predict(self.x_scale.transform(X)))
+
+
+def train(X, y, P: StudyParams, desc: str = "delta rule", iterations: int | None = None,
+          checkpoints=()) -> Fit:
+    """Scale each channel, then run the delta rule for ``iterations`` (default ``P.iterations``)
+    per-pattern updates on ``n_seeds`` networks at once; each network sweeps the sets in its own
+    shuffled order. Copies of the weights are kept after each iteration count in ``checkpoints``.
+
+    The initial weights come from ``default_rng(P.seed)`` (``Net.init``), the orders from the seed's
+    stream named "presentation order" (``studylib.seeds.child_stream``); both networks of the study
+    (time and history inputs) are trained from the same seed, hence the same orders."""
+    xs = MinMax.fit(X, *P.scale)
+    ys = MinMax.fit(np.asarray(y).reshape(-1, 1), *P.scale)
+    Xs, ds = xs.transform(X), ys.transform(np.asarray(y).reshape(-1, 1))[:, 0]
+    n, S = len(Xs), P.n_seeds
+    net = Net.init(Xs.shape[1], P.hidden, S, P.init_range, P.seed)
+    rng = child_stream(P.seed, "presentation order")
+    span = P.scale[1] - P.scale[0]
+    curve_it, curve = [0], [abs_error_pct(ds, net.predict(Xs), span)]
+    order = np.empty((S, 0), dtype=int)
+    rows = np.arange(S)
+    t0 = time.perf_counter()
+    n_iter = int(iterations or P.iterations)
+    keep = set(int(c) for c in checkpoints)
+    saved = {}
+    for it in tqdm(range(1, n_iter + 1), desc=desc, disable=not P.progress, mininterval=1.0,
+                   miniters=P.record_every):
+        k = (it - 1) % n
+        if k == 0:
+            order = rng.permuted(np.tile(np.arange(n), (S, 1)), axis=1)
+        idx = order[rows, k]
+        delta_rule_step(net, Xs[idx], ds[idx], P.lr)
+        if it % P.record_every == 0 or it == n_iter:
+            curve_it.append(it)
+            curve.append(abs_error_pct(ds, net.predict(Xs), span))
+        if it in keep:
+            saved[it] = Net(net.W_ij.copy(), net.W_jk.copy())
+    return Fit(net, xs, ys, np.array(curve_it), np.array(curve), time.perf_counter() - t0, saved)
