@@ -29,7 +29,7 @@ PARTS = {
     "sim": ("sim", "urdf"),
     # the floor: reference signals, filters, error measures, white-box fits, the PD loop over any
     # plant's stepper, seed lists and streams, and the Dataset type every layer shares
-    "numerics": ("trajectories", "signals", "metrics", "identification", "control", "seeds", "dataset"),
+    "numerics": ("trajectories", "signals", "metrics", "identification", "control", "seeds", "dataset", "sensors"),
     "executor": ("parallel",),
     "plots": ("plots", "progress"),
     "package": ("",),  # studylib/__init__.py
