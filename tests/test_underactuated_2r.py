@@ -74,6 +74,28 @@ def test_seeds_are_independent_networks():
         np.testing.assert_allclose(net.W_jk[0], many.W_jk[s], rtol=1e-14)
 
 
+def test_the_compiled_rule_equals_the_numpy_one_weight_for_weight():
+    """Issue 15: delta_rule_steps (numba, many iterations a call) against delta_rule_step (numpy,
+    one a call) over 3,000 iterations of 6 networks of the paper's 3-25-1 shape in their own
+    orders: equal to round-off (the sums run in another order)."""
+    rng = np.random.default_rng(3)
+    X, d = rng.uniform(0.1, 0.9, (75, 3)), rng.uniform(0.1, 0.9, 75)
+    fast = u2.Net.init(3, 25, 6, 0.5, seed=4)
+    ref = u2.Net(fast.W_ij.copy(), fast.W_jk.copy())
+    order = np.concatenate([rng.permuted(np.tile(np.arange(75), (6, 1)), axis=1) for _ in range(40)], axis=1)
+    u2.delta_rule_steps(fast, X, d, order, 0, 1000, 0.9)
+    u2.delta_rule_steps(fast, X, d, order, 1000, 2000, 0.9)  # two calls = one run
+    for t in range(3000):
+        idx = order[np.arange(6), t]
+        u2.delta_rule_step(ref, X[idx], d[idx], 0.9)
+    moved = np.abs(ref.W_ij - u2.Net.init(3, 25, 6, 0.5, seed=4).W_ij).max()
+    assert moved > 0.1  # the weights travelled: the check has teeth
+    np.testing.assert_allclose(fast.W_ij, ref.W_ij, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(fast.W_jk, ref.W_jk, rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match="no iterations"):
+        u2.delta_rule_steps(fast, X, d, order, 2990, 20, 0.9)
+
+
 def test_minmax_scaling():
     X = np.array([[1.0, -5.0], [3.0, 5.0], [2.0, 0.0]])
     sc = u2.MinMax.fit(X, 0.1, 0.9)

@@ -36,7 +36,7 @@ from .evaluation import (collect_metrics, evaluate, history_net_metrics, learnin
                          stick_fraction, sweep_iterations, train_history_net, train_paper_net)
 from .figures import (describe_plant, plot_fig3, plot_fig4, plot_fig6, plot_fig7, plot_fig8, plot_fig_s1,
                       plot_fig_s2, summary_rows)
-from .models import Fit, Net, abs_error_pct, delta_rule_step, error_E, sigmoid, train
+from .models import Fit, Net, abs_error_pct, delta_rule_step, delta_rule_steps, error_E, sigmoid, train
 
 
 @dataclass(frozen=True)
@@ -93,7 +93,8 @@ class Params(StudyParams):
 PROFILES = {
     "ci": dict(duration=8.0, iterations=6000, long_iterations=12000, record_every=300, n_seeds=2,
                progress=False),
-    "paper": dict(n_seeds=20, long_iterations=7_500_000),
+    # issue 15: the curve on to 30 M presentations, four times the paper's count read as sweeps
+    "paper": dict(n_seeds=20, long_iterations=30_000_000, record_every=2000),
 }
 
 
@@ -112,10 +113,10 @@ STUDY = Study(
 __all__ = [  # what the notebook and the tests use
     "NAME", "STUDY", "Params", "PROFILES", "PAPER_ERROR_PCT", "n_steps", "run_samples", "log_interval",
     "command", "make_run", "set_indices", "time_features", "history_shift", "history_features", "MinMax",
-    "sigmoid", "Net", "delta_rule_step", "error_E", "abs_error_pct", "Fit", "train", "physics_predict",
-    "passive_span", "physics_metrics", "evaluate", "sweep_iterations", "paper_checkpoints", "train_paper_net",
-    "train_history_net", "paper_net_metrics", "history_net_metrics", "learning_points", "collect_metrics",
-    "stick_fraction", "run_summary", "WITHIN_FACTOR", "ERROR_LIMIT", "LEVEL_TOL", "CLAIMS", "claims",
-    "describe_plant", "plot_fig3", "plot_fig4", "plot_fig6", "plot_fig7", "plot_fig_s1", "plot_fig8",
-    "plot_fig_s2", "summary_rows",
+    "sigmoid", "Net", "delta_rule_step", "delta_rule_steps", "error_E", "abs_error_pct", "Fit", "train",
+    "physics_predict", "passive_span", "physics_metrics", "evaluate", "sweep_iterations",
+    "paper_checkpoints", "train_paper_net", "train_history_net", "paper_net_metrics",
+    "history_net_metrics", "learning_points", "collect_metrics", "stick_fraction", "run_summary",
+    "WITHIN_FACTOR", "ERROR_LIMIT", "LEVEL_TOL", "CLAIMS", "claims", "describe_plant", "plot_fig3",
+    "plot_fig4", "plot_fig6", "plot_fig7", "plot_fig_s1", "plot_fig8", "plot_fig_s2", "summary_rows",
 ]

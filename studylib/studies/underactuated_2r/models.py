@@ -1,12 +1,18 @@
 """Study 03's network (section 4, eqs. 5-14): the 3-25-1 sigmoid net and the generalised delta
-rule, vectorised across seeds (one pattern per seed per iteration), its errors and the training
-runs of the notebook."""
+rule, its errors and the training runs of the notebook.
+
+The rule is written twice: :func:`delta_rule_step`, numpy across seeds and one iteration a call,
+is the readable reference; :func:`delta_rule_steps`, compiled with numba, runs many iterations a
+call at well under a microsecond a presentation, which is what lets a run reach tens of millions
+of presentations (issue 15). The two agree weight for weight to round-off (tested); ``train``
+uses the compiled one."""
 
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
 
+import numba
 import numpy as np
 
 from ...params import StudyParams
@@ -80,6 +86,48 @@ def delta_rule_step(net: Net, x: np.ndarray, d: np.ndarray, lr: float) -> np.nda
     return e_k
 
 
+@numba.njit(cache=False)
+def _delta_rule_block(W_ij, W_jk, X, d, order, start, steps, lr):  # pragma: no cover (compiled)
+    S, n_in1, H = W_ij.shape
+    n_in = n_in1 - 1
+    O_j = np.empty(H + 1)
+    delta_j = np.empty(H)
+    for s in range(S):
+        for t in range(steps):
+            p = order[s, start + t]
+            for j in range(H):                                          # eqs. 5-7
+                a = W_ij[s, n_in, j]
+                for i in range(n_in):
+                    a += X[p, i] * W_ij[s, i, j]
+                O_j[j] = 1.0 / (1.0 + np.exp(-a))
+            O_j[H] = 1.0
+            a = 0.0
+            for j in range(H + 1):
+                a += O_j[j] * W_jk[s, j]
+            O_k = 1.0 / (1.0 + np.exp(-a))
+            delta_k = O_k * (1.0 - O_k) * (d[p] - O_k)                  # eqs. 8, 11
+            for j in range(H):
+                delta_j[j] = O_j[j] * (1.0 - O_j[j]) * (delta_k * W_jk[s, j])  # eq. 12
+            for j in range(H + 1):
+                W_jk[s, j] += lr * delta_k * O_j[j]                     # eq. 14
+            for j in range(H):
+                for i in range(n_in):
+                    W_ij[s, i, j] += lr * X[p, i] * delta_j[j]          # eq. 13
+                W_ij[s, n_in, j] += lr * delta_j[j]
+
+
+def delta_rule_steps(net: Net, X: np.ndarray, d: np.ndarray, order: np.ndarray, start: int, steps: int,
+                     lr: float) -> None:
+    """``steps`` iterations of :func:`delta_rule_step`, compiled, in place: at iteration t network s
+    learns pattern ``order[s, start + t]`` of X (n, n_in), d (n,)."""
+    order = np.ascontiguousarray(order, dtype=np.int64)
+    if not 0 <= start <= start + steps <= order.shape[1] or order.shape[0] != net.W_ij.shape[0]:
+        raise ValueError(f"order {order.shape} has no iterations {start}..{start + steps} for "
+                         f"{net.W_ij.shape[0]} networks")
+    _delta_rule_block(net.W_ij, net.W_jk, np.ascontiguousarray(X, dtype=float),
+                      np.ascontiguousarray(d, dtype=float), order, int(start), int(steps), float(lr))
+
+
 def error_E(net: Net, X, d) -> np.ndarray:
     """Eq. 9 summed over the patterns, per network (S,)."""
     return 0.5 * ((np.asarray(d)[None, :] - net.predict(X)) ** 2).sum(axis=1)
@@ -141,22 +189,25 @@ def train(X, y, P: StudyParams, desc: str = "delta rule", iterations: int | None
     rng = child_stream(P.seed, "presentation order")
     span = P.scale[1] - P.scale[0]
     curve_it, curve = [0], [abs_error_pct(ds, net.predict(Xs), span)]
-    order = np.empty((S, 0), dtype=int)
-    rows = np.arange(S)
     t0 = time.perf_counter()
     n_iter = int(iterations or P.iterations)
-    keep = set(int(c) for c in checkpoints)
+    stops = sorted({int(c) for c in checkpoints if 0 < int(c) <= n_iter})
     saved = {}
-    for it in tqdm(range(1, n_iter + 1), desc=desc, disable=not P.progress, mininterval=1.0,
-                   miniters=P.record_every):
-        k = (it - 1) % n
-        if k == 0:
-            order = rng.permuted(np.tile(np.arange(n), (S, 1)), axis=1)
-        idx = order[rows, k]
-        delta_rule_step(net, Xs[idx], ds[idx], P.lr)
-        if it % P.record_every == 0 or it == n_iter:
-            curve_it.append(it)
-            curve.append(abs_error_pct(ds, net.predict(Xs), span))
-        if it in keep:
-            saved[it] = Net(net.W_ij.copy(), net.W_jk.copy())
+    order = None
+    it = 0
+    with tqdm(total=n_iter, desc=desc, disable=not P.progress, mininterval=1.0) as bar:
+        while it < n_iter:
+            k = it % n
+            if k == 0:  # a new epoch: each network its own shuffled order of the sets
+                order = rng.permuted(np.tile(np.arange(n), (S, 1)), axis=1)
+            nxt = min([n_iter, it + n - k, (it // P.record_every + 1) * P.record_every]
+                      + [c for c in stops if c > it][:1])
+            delta_rule_steps(net, Xs, ds, order, k, nxt - it, P.lr)
+            bar.update(nxt - it)
+            it = nxt
+            if it % P.record_every == 0 or it == n_iter:
+                curve_it.append(it)
+                curve.append(abs_error_pct(ds, net.predict(Xs), span))
+            if it in stops:
+                saved[it] = Net(net.W_ij.copy(), net.W_jk.copy())
     return Fit(net, xs, ys, np.array(curve_it), np.array(curve), time.perf_counter() - t0, saved)
