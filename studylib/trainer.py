@@ -99,6 +99,14 @@ class TrainConfig:
         Show a tqdm progress bar over epochs.
     desc : str
         Progress-bar label.
+    backend : {"torch", "numba"}
+        ``"torch"``: torch's autograd and Adam, any model. ``"numba"``: the compiled epoch of
+        :mod:`studylib.mlp_kernel` for a plain MLP (an ``nn.Sequential`` of Linear layers with one
+        ReLU, Tanh or LeakyReLU between them, or a seed-batched ``SeedBatchedMLP``) on mean squared
+        or mean absolute error, without weight decay; everything else of :func:`train` (data,
+        shuffling, validation, schedule, early stopping, restore) is the same code. The same
+        updates to float rounding, 5-100x faster at batch 32 (``benchmarks/bench_mlp_kernel.py``).
+        Other models or losses raise ValueError.
     fused_adam : bool
         Adam's fused kernel (``torch.optim.Adam(fused=True)``) instead of its multi-tensor one
         (``foreach=True``, the default).  The same update to float rounding (not bit for bit), and
@@ -117,6 +125,7 @@ class TrainConfig:
     seed: int = 0
     progress: bool = True
     desc: str = "train"
+    backend: str = "torch"
     fused_adam: bool = False
 
     def __post_init__(self):
@@ -132,6 +141,8 @@ class TrainConfig:
         if not 0 <= self.val_fraction < 1:
             raise ValueError(f"TrainConfig.val_fraction must be in [0, 1), got {self.val_fraction!r}")
         self.lr_schedule = _check_schedule(self.lr_schedule)
+        if self.backend not in ("torch", "numba"):
+            raise ValueError(f"TrainConfig.backend must be 'torch' or 'numba', got {self.backend!r}")
         if not isinstance(self.fused_adam, bool):
             raise ValueError(f"TrainConfig.fused_adam must be True or False, got {self.fused_adam!r}")
 
@@ -427,14 +438,15 @@ def train(model: nn.Module, X, y, config: TrainConfig | None = None, X_val=None,
     check_shapes = loss_fn is None
     if not batched:
         loss_fn = nn.functional.mse_loss if loss_fn is None else loss_fn
+    kernel = _kernel(model, loss_fn, config, X, y, batched) if config.backend == "numba" else None
     if check_shapes:
         with torch.no_grad():
             model.eval()
             _check_shapes(model(X[:, :1] if batched else X[:1]), y[:, :1] if batched else y[:1])
             model.train()
 
-    opt = torch.optim.Adam(params, lr=config.lr_at(0), weight_decay=config.weight_decay,
-                           **({"fused": True} if config.fused_adam else {"foreach": True}))
+    opt = None if kernel else torch.optim.Adam(params, lr=config.lr_at(0), weight_decay=config.weight_decay,
+                                               **({"fused": True} if config.fused_adam else {"foreach": True}))
     gens = [torch.Generator().manual_seed(s) for s in seeds]
     n_seeds = len(seeds)
     hists = [History() for _ in seeds]
@@ -444,12 +456,20 @@ def train(model: nn.Module, X, y, config: TrainConfig | None = None, X_val=None,
         bar = tqdm(range(config.epochs), desc=config.desc, disable=not config.progress)
         for epoch in bar:
             lr = config.lr_at(epoch)
-            for group in opt.param_groups:
-                group["lr"] = lr
-            if batched:
+            if kernel is not None:
+                train_losses = kernel[0].epoch(kernel[1], kernel[2], [torch.randperm(kernel[1].shape[1], generator=g)
+                                                                      .numpy() for g in gens], lr, config.batch_size)
+                kernel[0].write_back()
+                val_losses = (_evaluate(model, X_val, y_val, loss_fn, seeds=True) if batched
+                              else [_evaluate(model, X_val, y_val, loss_fn)])
+            elif batched:
+                for group in opt.param_groups:
+                    group["lr"] = lr
                 train_losses = _run_epoch_seeds(model, opt, X, y, loss_fn, config.batch_size, gens)
                 val_losses = _evaluate(model, X_val, y_val, loss_fn, seeds=True)
             else:
+                for group in opt.param_groups:
+                    group["lr"] = lr
                 train_losses = [_run_epoch(model, opt, X, y, loss_fn, config.batch_size, gens[0])]
                 val_losses = [_evaluate(model, X_val, y_val, loss_fn)]
             for s, hist in enumerate(hists):
@@ -480,6 +500,23 @@ def train(model: nn.Module, X, y, config: TrainConfig | None = None, X_val=None,
             model.load_state_dict(state)
     model.train()
     return hists if batched else hists[0]
+
+
+def _kernel(model, loss_fn, config: TrainConfig, X, y, batched: bool):
+    """The numba backend of :func:`train`: (the packed model, X, y as (S, N, features) float32
+    arrays). Refuses what it cannot train the same as torch (ValueError)."""
+    from .mlp_kernel import KernelMLP
+
+    if config.weight_decay:
+        raise ValueError("the numba backend has no weight decay; use backend='torch'")
+    Xn = X.detach().cpu().numpy() if batched else X.detach().cpu().numpy()[None]
+    yn = y.detach().cpu().numpy() if batched else y.detach().cpu().numpy()[None]
+    if Xn.ndim != 3:
+        raise ValueError(f"the numba backend needs (N, features) inputs, got {tuple(X.shape)}")
+    S, N = Xn.shape[:2]
+    Xn = np.ascontiguousarray(Xn, dtype=np.float32)
+    yn = np.ascontiguousarray(yn.reshape(S, N, -1), dtype=np.float32)
+    return KernelMLP(model, loss_fn), Xn, yn
 
 
 def train_seeds(make_model: Callable[[int], nn.Module], X, y, config: TrainConfig, seeds: Sequence[int],

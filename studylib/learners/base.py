@@ -36,6 +36,8 @@ def _mse(pred, target):
     return torch.nn.functional.mse_loss(pred, target)
 
 
+_mae.kernel_loss, _mse.kernel_loss = "mae", "mse"  # what the trainer's numba backend computes for them
+
 # Training losses a torch learner can be asked for by name (passed to the trainer as loss_fn).
 LOSSES = {"mse": _mse, "mae": _mae}
 
