@@ -19,7 +19,7 @@ import math
 import numba as nb
 import numpy as np
 
-RELU, TANH, LEAKY = 0, 1, 2
+RELU, TANH, LEAKY, SIGMOID, SOFTPLUS = 0, 1, 2, 3, 4
 MSE, MAE = 0, 1
 
 
@@ -33,6 +33,10 @@ def _act(z, act, slope):
         return z if z > 0.0 else 0.0
     if act == TANH:
         return math.tanh(z)
+    if act == SIGMOID:
+        return 1.0 / (1.0 + math.exp(-z))
+    if act == SOFTPLUS:  # torch's: beta 1, linear above the threshold 20
+        return z if z > 20.0 else math.log1p(math.exp(z))
     return z if z > 0.0 else slope * z
 
 
@@ -42,6 +46,10 @@ def _dact(a, z, act, slope):
         return 1.0 if z > 0.0 else 0.0
     if act == TANH:
         return 1.0 - a * a
+    if act == SIGMOID:
+        return a * (1.0 - a)
+    if act == SOFTPLUS:
+        return 1.0 if z > 20.0 else 1.0 / (1.0 + math.exp(-z))
     return 1.0 if z > 0.0 else slope
 
 
@@ -142,14 +150,14 @@ def loss_kind(loss_fn) -> int:
 
 def _layers(model):
     """(sizes, act, slope, [(W (in, out), b (out,)) as torch tensors a layer, of seed s] a seed) of
-    a plain MLP: an ``nn.Sequential`` of Linear layers with one ReLU / Tanh / LeakyReLU between
-    each, or a :class:`studylib.learners.mlp.SeedBatchedMLP` of those activations."""
+    a plain MLP: an ``nn.Sequential`` of Linear layers with one ReLU / Tanh / LeakyReLU / Sigmoid /
+    Softplus between each, or a :class:`studylib.learners.mlp.SeedBatchedMLP` of those activations."""
     from torch import nn
 
-    acts = {"relu": RELU, "tanh": TANH, "leaky_relu": LEAKY}
+    acts = {"relu": RELU, "tanh": TANH, "leaky_relu": LEAKY, "sigmoid": SIGMOID, "softplus": SOFTPLUS}
     if hasattr(model, "weights") and hasattr(model, "biases") and hasattr(model, "activation"):  # SeedBatchedMLP
         if model.activation not in acts:
-            raise ValueError(f"the numba backend has no {model.activation!r} activation (relu, tanh, leaky_relu)")
+            raise ValueError(f"the numba backend has no {model.activation!r} activation ({', '.join(acts)})")
         Ws, bs = list(model.weights), list(model.biases)
         sizes = [Ws[0].shape[1]] + [W.shape[2] for W in Ws]
         per_seed = [[(W[s], b[s, 0]) for W, b in zip(Ws, bs)] for s in range(Ws[0].shape[0])]
@@ -161,9 +169,12 @@ def _layers(model):
     if not all(isinstance(m, nn.Linear) for m in linears) or len(mods) % 2 == 0:
         raise ValueError("the numba backend needs Linear, activation, Linear, ..., Linear")
     for m in mods[1::2]:
-        kind = {nn.ReLU: RELU, nn.Tanh: TANH, nn.LeakyReLU: LEAKY}.get(type(m))
+        kind = {nn.ReLU: RELU, nn.Tanh: TANH, nn.LeakyReLU: LEAKY, nn.Sigmoid: SIGMOID, nn.Softplus: SOFTPLUS}.get(type(m))
+        if isinstance(m, nn.Softplus) and (m.beta != 1 or m.threshold != 20):
+            kind = None
         if kind is None or (act is not None and kind != act):
-            raise ValueError(f"the numba backend needs one activation of ReLU, Tanh or LeakyReLU, got {m!r}")
+            raise ValueError(f"the numba backend needs one activation of ReLU, Tanh, LeakyReLU, Sigmoid or "
+                             f"Softplus (beta 1, threshold 20), got {m!r}")
         act, slope = kind, float(getattr(m, "negative_slope", 0.0))
     sizes = [linears[0].in_features] + [m.out_features for m in linears]
     return sizes, RELU if act is None else act, slope, [[(m.weight.T, m.bias) for m in linears]]

@@ -1,4 +1,4 @@
-"""Tests for trainer.train_adversarial and learners.gan.GANRegressor (paper 05's GANs).
+"""Tests for adversarial.train_adversarial and learners.gan.GANRegressor (paper 05's GANs).
 
 Tiny nets and few epochs: these check the loop's mechanics (seeding, schedules, restore, early
 stopping, frozen nets) and that every GAN kind actually learns a smooth map and its inverse.
@@ -15,7 +15,8 @@ from torch.nn import functional as F
 
 from studylib.learners import gan as gan_module
 from studylib.learners.gan import GANRegressor, perturb
-from studylib.trainer import AdversarialStep, TrainConfig, set_seed, train_adversarial
+from studylib.adversarial import AdversarialStep, train_adversarial
+from studylib.trainer import TrainConfig, set_seed
 
 
 @pytest.fixture(autouse=True, scope="module")

@@ -6,7 +6,8 @@ import torch
 
 from studylib import mlp_kernel as mc
 
-ACTS = {mc.RELU: torch.nn.ReLU, mc.TANH: torch.nn.Tanh, mc.LEAKY: lambda: torch.nn.LeakyReLU(0.1)}
+ACTS = {mc.RELU: torch.nn.ReLU, mc.TANH: torch.nn.Tanh, mc.LEAKY: lambda: torch.nn.LeakyReLU(0.1),
+        mc.SIGMOID: torch.nn.Sigmoid, mc.SOFTPLUS: torch.nn.Softplus}
 
 
 def _torch_net(sizes, act):
@@ -23,7 +24,7 @@ def _pack(net):
                            for lin in net if isinstance(lin, torch.nn.Linear)]).astype(np.float32)
 
 
-@pytest.mark.parametrize("act", [mc.RELU, mc.TANH, mc.LEAKY])
+@pytest.mark.parametrize("act", [mc.RELU, mc.TANH, mc.LEAKY, mc.SIGMOID, mc.SOFTPLUS])
 @pytest.mark.parametrize("loss", [mc.MSE, mc.MAE])
 def test_an_epoch_ends_where_torchs_does(act, loss):
     torch.manual_seed(0)
@@ -31,6 +32,8 @@ def test_an_epoch_ends_where_torchs_does(act, loss):
     rng = np.random.default_rng(1)
     X = rng.standard_normal((203, 5)).astype(np.float32)   # 203 = 6 batches of 32 and one of 11
     Y = rng.standard_normal((203, 3)).astype(np.float32)
+    if loss == mc.MAE:  # residuals far from 0: MAE's gradient is their sign, which rounding could flip near 0
+        Y += 3.0
     perm = rng.permutation(203)
     net = _torch_net(sizes, act)
     theta = _pack(net)

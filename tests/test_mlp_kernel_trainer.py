@@ -25,7 +25,7 @@ def _twins(make):
     return a, b
 
 
-@pytest.mark.parametrize("activation", ["relu", "tanh", "leaky_relu"])
+@pytest.mark.parametrize("activation", ["relu", "tanh", "leaky_relu", "sigmoid", "softplus"])
 @pytest.mark.parametrize("loss", ["mse", "mae"])
 def test_numba_backend_trains_a_plain_mlp_as_torch_does(activation, loss):
     """Same initial weights, data and config (lr schedule, validation split, early stopping): the
@@ -67,7 +67,9 @@ def test_numba_backend_refuses_what_it_cannot_train():
     with pytest.raises(ValueError, match="plain MLPs"):
         train(torch.nn.LSTM(5, 3), X, y, cfg)
     with pytest.raises(ValueError, match="one activation"):
-        train(torch.nn.Sequential(torch.nn.Linear(5, 4), torch.nn.Softplus(), torch.nn.Linear(4, 3)), X, y, cfg)
+        train(torch.nn.Sequential(torch.nn.Linear(5, 4), torch.nn.Softplus(beta=2), torch.nn.Linear(4, 3)), X, y, cfg)
+    with pytest.raises(ValueError, match="one activation"):
+        train(torch.nn.Sequential(torch.nn.Linear(5, 4), torch.nn.ELU(), torch.nn.Linear(4, 3)), X, y, cfg)
     with pytest.raises(ValueError, match="mean squared or mean absolute"):
         train(build_mlp(5, (4,), 3), X, y, cfg, loss_fn=torch.nn.functional.huber_loss)
     with pytest.raises(ValueError, match="weight decay"):

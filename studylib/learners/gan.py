@@ -2,7 +2,7 @@
 
 IK: end-effector position → joint positions; ID: ``[q, q̇, q̈]`` → τ.  Every kind is a fit/predict
 regressor (:class:`GANRegressor`) whose generator is the prediction; it is trained by
-:func:`studylib.trainer.train_adversarial` on standardised inputs *and* outputs (the σ of the
+:func:`studylib.adversarial.train_adversarial` on standardised inputs *and* outputs (the σ of the
 paper is in those units), and ``predict`` returns original units.
 
 Kinds (``D([a ‖ b])`` is a discriminator on the concatenated pair; ``I* ~ N(I, σ²)`` and
@@ -77,7 +77,8 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-from ..trainer import AdversarialStep, TrainConfig, set_seed, train_adversarial
+from ..adversarial import AdversarialStep, train_adversarial
+from ..trainer import TrainConfig, set_seed
 from .base import TorchLearner
 from .mlp import ACTIVATIONS, build_mlp
 
@@ -180,7 +181,7 @@ class GANRegressor(TorchLearner):
         BiGAN's encoder ``E`` or DualGAN's ``G_B`` (O → I, standardised units); ``None`` otherwise.
     nets_ : dict of str to nn.Module
         Every network (``"g"``, ``"d"``, and ``"e"`` / ``"g_b"``, ``"d_b"``).
-    history_ : studylib.trainer.AdversarialHistory
+    history_ : studylib.adversarial.AdversarialHistory
         Per epoch: ``val_loss`` = the generator's validation RMSE in standardised units;
         ``losses["d"]``/``losses["g"]`` the discriminator/generator losses and their terms
         (``"g.adv"``, ``"g.l2"``, ``"g.loop"``, ...); ``val_metrics["inverse_rmse"]`` for BiGAN

@@ -28,9 +28,10 @@ PARTS = ("train", "val", "test")
 WALL_CLOCK = ("train_s", "s_per_epoch", "epoch_cost_s")  # wall-clock keys: timings, not metrics
 
 
-def train_config(P: StudyParams, epochs: int, desc: str, seed: int | None = None) -> TrainConfig:
+def train_config(P: StudyParams, epochs: int, desc: str, seed: int | None = None,
+                 backend: str = "torch") -> TrainConfig:
     return TrainConfig(epochs=epochs, batch_size=P.batch_size, lr=P.lr, patience=P.patience,
-                       seed=P.seed if seed is None else seed, progress=P.progress, desc=desc)
+                       seed=P.seed if seed is None else seed, progress=P.progress, desc=desc, backend=backend)
 
 
 def training_seeds(P: StudyParams) -> tuple[int, ...]:
@@ -43,16 +44,19 @@ def sweep_training_seeds(P: StudyParams) -> tuple[int, ...]:
     return tuple(P.seed + k for k in range(P.sweep_seeds))
 
 
-def make_model(kind: str, layers: int, P: StudyParams, epochs: int, seed: int | None = None, seeds=None):
+def make_model(kind: str, layers: int, P: StudyParams, epochs: int, seed: int | None = None, seeds=None,
+               backend: str | None = None):
     """The paper's MLP (flattened window, ReLU) or LSTM, MAE loss, with eq. 3 inputs (no re-scaling).
 
     ``seed`` (default ``P.seed``) fixes the initial weights and the shuffling; an MLP given
     ``seeds`` trains those seeds together (one seed-batched network, each seed as its own fit).
     ω (±250 deg/s) is z-scored for training and predictions mapped back (``scale_y``): the paper
     does not say how its label was scaled; an unscaled one leaves both nets far from it after
-    tens of epochs at Adam's default rate."""
+    tens of epochs at Adam's default rate. ``backend``: the trainer's (default: the compiled epoch
+    for the MLP, torch for the LSTM, which the compiled one cannot train)."""
     seed = P.seed if seed is None else seed
-    cfg = train_config(P, epochs, f"{kind} {layers} layers", seed)
+    backend = backend or ("numba" if kind == "MLP" else "torch")
+    cfg = train_config(P, epochs, f"{kind} {layers} layers", seed, backend=backend)
     if kind == "MLP":
         return MLPRegressor(hidden=(P.hidden,) * layers, activation="relu", scale_X=False, scale_y=True, loss="mae",
                             config=cfg, seed=seed, seeds=None if seeds is None else tuple(seeds))
@@ -277,13 +281,15 @@ def epoch_costs(s: Split, P: StudyParams, repeats: int = 3) -> dict:
     """Seconds one training epoch of the chosen MLP and of the LSTM takes, measured here, in this
     process, in turns (MLP, LSTM, MLP, ...), the minimum over ``repeats``: a one-epoch fit of each
     on the training set with its validation pass (the build and the label scaling add a little
-    to both). The cost side of the speed claim; the epochs come from the trainings themselves."""
+    to both). Both on the trainer's torch backend, so the two architectures are compared on one
+    implementation (the study trains its MLPs on the compiled one, which the LSTM has not). The
+    cost side of the speed claim; the epochs come from the trainings themselves."""
     torch.set_num_threads(1)
     q = P.replace(progress=False)
     best = {"MLP": float("inf"), "LSTM": float("inf")}
     for _ in range(repeats):
         for kind, layers in (("MLP", P.mlp_layers), ("LSTM", P.lstm_layers)):
-            model = make_model(kind, layers, q, epochs=1)
+            model = make_model(kind, layers, q, epochs=1, backend="torch")
             t0 = time.perf_counter()
             model.fit(inputs(kind, s.train), s.train.y, inputs(kind, s.val), s.val.y)
             best[kind] = min(best[kind], time.perf_counter() - t0)

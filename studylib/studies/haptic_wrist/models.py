@@ -27,8 +27,9 @@ LEARNERS = ("MLP (ours)", "LM-MLP (fitnet stand-in)", "RBF network")
 
 
 def train_config(P: StudyParams, seed: int) -> TrainConfig:
-    return TrainConfig(epochs=P.epochs, batch_size=P.batch_size, lr=P.lr,
-                       patience=P.patience or None, seed=seed, progress=P.progress, desc="MLP")
+    # the trainer's compiled epoch: the 6-64-3 MLP at batch 32 trains 9-13x faster (issue 15)
+    return TrainConfig(epochs=P.epochs, batch_size=P.batch_size, lr=P.lr, patience=P.patience or None,
+                       seed=seed, progress=P.progress, desc="MLP", backend="numba")
 
 
 # The report's training (section IV.B): Adam, batch 32, at most 1000 epochs, the best-validation model

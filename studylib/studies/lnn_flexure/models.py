@@ -127,12 +127,12 @@ def lr_schedule(epochs, lrs) -> tuple[int, tuple]:
     return start, tuple(sched)
 
 
-def _config(epochs, lrs, batch_size: int, seed: int, progress: bool, desc: str):
+def _config(epochs, lrs, batch_size: int, seed: int, progress: bool, desc: str, backend: str = "torch"):
 
     total, sched = lr_schedule(epochs, lrs)
     # fused Adam: at batch 32 these nets are step-overhead bound (24 % off a 2 x 8 MLP step)
     return TrainConfig(epochs=total, batch_size=batch_size, lr=sched[0][1], lr_schedule=sched,
-                       seed=seed, progress=progress, desc=desc, fused_adam=True)
+                       seed=seed, progress=progress, desc=desc, fused_adam=True, backend=backend)
 
 
 @dataclass(kw_only=True)
@@ -215,7 +215,8 @@ def make_fnn(job: FNNJob):
 
     return MLPRegressor(hidden=(job.neurons,) * job.layers, activation=job.activation, x_scaler=job.x_scaler,
                         config=_config(job.epochs, job.lrs, job.batch_size, job.seed, job.progress,
-                                       f"FNN {job.label}"), seeds=range(job.seed, job.seed + job.n_seeds))
+                                       f"FNN {job.label}", backend="numba"),  # compiled epoch: 27-42x (issue 15)
+                        seeds=range(job.seed, job.seed + job.n_seeds))
 
 
 def run_fnn_job(job: FNNJob) -> dict:
