@@ -134,6 +134,34 @@ def adam_epoch(X, Y, perm, theta, m, v, step, lr, batch, sizes, act, slope, loss
     return step, total / N
 
 
+@nb.njit(cache=True)
+def mean_loss(X, Y, theta, sizes, act, slope, loss, block=1024):
+    """The loss of the whole set (X, Y) (the mean over samples and outputs, as torch's
+    ``mse_loss`` / ``l1_loss``) under the packed weights ``theta``: the validation pass."""
+    L = len(sizes) - 1
+    woff = np.zeros(L + 1, np.int64)
+    for l in range(L):
+        woff[l + 1] = woff[l] + sizes[l] * sizes[l + 1] + sizes[l + 1]
+    N, n_out = X.shape[0], sizes[L]
+    total = 0.0
+    for start in range(0, N, block):
+        a = np.ascontiguousarray(X[start:min(N, start + block)])
+        for l in range(L):
+            W = np.ascontiguousarray(theta[woff[l]:woff[l] + sizes[l] * sizes[l + 1]].reshape((sizes[l], sizes[l + 1])))
+            b = theta[woff[l] + sizes[l] * sizes[l + 1]:woff[l + 1]]
+            z = np.dot(a, W)
+            for i in range(z.shape[0]):
+                for j in range(z.shape[1]):
+                    zz = z[i, j] + b[j]
+                    z[i, j] = zz if l == L - 1 else _act(zz, act, slope)
+            a = z
+        for i in range(a.shape[0]):
+            for j in range(n_out):
+                e = a[i, j] - Y[start + i, j]
+                total += e * e if loss == MSE else abs(e)
+    return total / (N * n_out)
+
+
 # -- the trainer's view of a torch MLP ------------------------------------------------------------
 def loss_kind(loss_fn) -> int:
     """The kernel's code of a training loss: ``None`` or mean squared error → :data:`MSE`, mean
@@ -185,8 +213,9 @@ class KernelMLP:
 
     ``epoch(X, Y, perms, lr, batch)`` runs one epoch a seed (``X``, ``Y`` (S, N, ...) float32
     arrays, ``perms`` one permutation a seed) and returns each seed's sample-weighted mean loss;
-    ``write_back()`` puts the packed weights into the torch model's parameters, so the trainer's
-    validation, snapshots and restores work on the model as for the torch backend."""
+    ``val_losses(X, Y)`` each seed's loss on a whole set; ``snapshot(s)`` / ``restore(s, state)``
+    copy seed ``s``'s packed weights out and back (the trainer's best-epoch bookkeeping), and
+    ``write_back()`` puts the packed weights into the torch model's parameters, once, at the end."""
 
     def __init__(self, model, loss_fn, betas=(0.9, 0.999), eps: float = 1e-8):
         self.model = model
@@ -211,6 +240,19 @@ class KernelMLP:
                                                  self.beta1, self.beta2, self.eps)
                 out.append(float(loss))
         return out
+
+    def val_losses(self, X, Y) -> list[float]:
+        from threadpoolctl import threadpool_limits
+
+        with threadpool_limits(limits=1):
+            return [float(mean_loss(X[s], Y[s], self.theta[s], self.sizes, self.act, self.slope, self.loss))
+                    for s in range(len(self.theta))]
+
+    def snapshot(self, s: int) -> np.ndarray:
+        return self.theta[s].copy()
+
+    def restore(self, s: int, state: np.ndarray) -> None:
+        self.theta[s][:] = state
 
     def write_back(self) -> None:
         import torch

@@ -102,7 +102,8 @@ class TrainConfig:
         :mod:`studylib.mlp_kernel` for a plain MLP (an ``nn.Sequential`` of Linear layers with one
         ReLU, Tanh, LeakyReLU, Sigmoid or Softplus between them, or a seed-batched ``SeedBatchedMLP``) on mean squared
         or mean absolute error, without weight decay; everything else of :func:`train` (data,
-        shuffling, validation, schedule, early stopping, restore) is the same code. The same
+        shuffling, schedule, early stopping, best-epoch restore) is the same code, and the
+        validation loss is computed by the kernel too (the same mean, to float rounding). The same
         updates to float rounding, 5-100x faster at batch 32 (``benchmarks/bench_mlp_kernel.py``).
         Other models or losses raise ValueError.
     fused_adam : bool
@@ -436,7 +437,7 @@ def train(model: nn.Module, X, y, config: TrainConfig | None = None, X_val=None,
     check_shapes = loss_fn is None
     if not batched:
         loss_fn = nn.functional.mse_loss if loss_fn is None else loss_fn
-    kernel = _kernel(model, loss_fn, config, X, y, batched) if config.backend == "numba" else None
+    kernel = _kernel(model, loss_fn, config, X, y, X_val, y_val, batched) if config.backend == "numba" else None
     if check_shapes:
         with torch.no_grad():
             model.eval()
@@ -454,12 +455,11 @@ def train(model: nn.Module, X, y, config: TrainConfig | None = None, X_val=None,
         bar = tqdm(range(config.epochs), desc=config.desc, disable=not config.progress)
         for epoch in bar:
             lr = config.lr_at(epoch)
-            if kernel is not None:
-                train_losses = kernel[0].epoch(kernel[1], kernel[2], [torch.randperm(kernel[1].shape[1], generator=g)
-                                                                      .numpy() for g in gens], lr, config.batch_size)
-                kernel[0].write_back()
-                val_losses = (_evaluate(model, X_val, y_val, loss_fn, seeds=True) if batched
-                              else [_evaluate(model, X_val, y_val, loss_fn)])
+            if kernel is not None:  # the same permutations as torch's; the weights stay packed until the end
+                runner, Xk, yk, Xvk, yvk = kernel
+                train_losses = runner.epoch(Xk, yk, [torch.randperm(Xk.shape[1], generator=g).numpy() for g in gens],
+                                            lr, config.batch_size)
+                val_losses = runner.val_losses(Xvk, yvk)
             elif batched:
                 for group in opt.param_groups:
                     group["lr"] = lr
@@ -479,7 +479,8 @@ def train(model: nn.Module, X, y, config: TrainConfig | None = None, X_val=None,
                 hist.epochs_run = epoch + 1
                 if val_losses[s] < hist.best_val_loss:
                     hist.best_val_loss, hist.best_epoch, since_best[s] = val_losses[s], epoch, 0
-                    best_states[s] = _snapshot(model, s if batched else None)
+                    best_states[s] = (kernel[0].snapshot(s) if kernel is not None
+                                      else _snapshot(model, s if batched else None))
                 else:
                     since_best[s] += 1
                 if config.patience is not None and since_best[s] >= config.patience:
@@ -492,29 +493,36 @@ def train(model: nn.Module, X, y, config: TrainConfig | None = None, X_val=None,
         if state is None:
             warnings.warn(f"validation loss was never finite{f' for seed {seeds[s]}' if batched else ''}; "
                           "keeping the last weights", RuntimeWarning)
+        elif kernel is not None:
+            kernel[0].restore(s, state)
         elif batched:
             _restore_seed(model, s, state)
         else:
             model.load_state_dict(state)
+    if kernel is not None:
+        kernel[0].write_back()
     model.train()
     return hists if batched else hists[0]
 
 
-def _kernel(model, loss_fn, config: TrainConfig, X, y, batched: bool):
-    """The numba backend of :func:`train`: (the packed model, X, y as (S, N, features) float32
-    arrays). Refuses what it cannot train the same as torch (ValueError)."""
+def _kernel(model, loss_fn, config: TrainConfig, X, y, X_val, y_val, batched: bool):
+    """The numba backend of :func:`train`: (the packed model, then X, y, X_val, y_val as
+    (S, N, features) float32 arrays). Refuses what it cannot train the same as torch (ValueError)."""
     from .mlp_kernel import KernelMLP
 
     if config.weight_decay:
         raise ValueError("the numba backend has no weight decay; use backend='torch'")
-    Xn = X.detach().cpu().numpy() if batched else X.detach().cpu().numpy()[None]
-    yn = y.detach().cpu().numpy() if batched else y.detach().cpu().numpy()[None]
-    if Xn.ndim != 3:
-        raise ValueError(f"the numba backend needs (N, features) inputs, got {tuple(X.shape)}")
-    S, N = Xn.shape[:2]
-    Xn = np.ascontiguousarray(Xn, dtype=np.float32)
-    yn = np.ascontiguousarray(yn.reshape(S, N, -1), dtype=np.float32)
-    return KernelMLP(model, loss_fn), Xn, yn
+
+    def arrays(a, b):
+        an = a.detach().cpu().numpy() if batched else a.detach().cpu().numpy()[None]
+        bn = b.detach().cpu().numpy() if batched else b.detach().cpu().numpy()[None]
+        if an.ndim != 3:
+            raise ValueError(f"the numba backend needs (N, features) inputs, got {tuple(a.shape)}")
+        S, N = an.shape[:2]
+        return np.ascontiguousarray(an, dtype=np.float32), np.ascontiguousarray(bn.reshape(S, N, -1), dtype=np.float32)
+
+    runner = KernelMLP(model, loss_fn)
+    return (runner, *arrays(X, y), *arrays(X_val, y_val))
 
 
 def train_seeds(make_model: Callable[[int], nn.Module], X, y, config: TrainConfig, seeds: Sequence[int],
