@@ -435,3 +435,14 @@ def test_the_budget_compares_the_mlp_with_the_reports_1000_epochs():
     paper = {e["experiment"]: results.budget_entry(**e) for e in hw.training_budget(studies.resolve(hw.STUDY, "paper"))}
     assert paper["MLP, Table I's three feature sets (§V)"]["ratio"] == 1.0
     assert paper["MLP, Table I's three feature sets (§V)"]["profile"]["stopping"] == "epochs"
+
+
+def test_the_default_profile_trains_every_mlp_cell_the_reports_1000_epochs():
+    """Issue 15's rule: default cuts breadth, never depth. Every row of the budget that the report
+    has a number for trains at ratio 1, by the same rule (a fixed epoch count, no early stop)."""
+    from studylib import results, studies
+    for profile in ("default", "paper"):
+        for e in hw.training_budget(studies.resolve(hw.STUDY, profile)):
+            row = results.budget_entry(**e)
+            if row["ratio"] is not None:
+                assert row["ratio"] >= 1.0 and row["profile"]["stopping"] == row["paper"]["stopping"], (profile, row)
