@@ -24,7 +24,7 @@ PARTS = {
     "face": ("cli", "runner"),
     "studies": ("studies", "studies."),
     "plants": ("plants", "plants."),
-    "learners": ("learners", "learners.", "trainer"),
+    "learners": ("learners", "learners.", "trainer", "mlp_kernel", "adversarial"),  # the trainer's kernel and GAN loop
     "contract": ("params", "cache", "results", "paths", "claims"),
     "sim": ("sim", "urdf"),
     # the floor: reference signals, filters, error measures, white-box fits, the PD loop over any
