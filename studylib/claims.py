@@ -228,6 +228,11 @@ class Claim:
     def _untestable(self, why: str, ours=None, note: str = "") -> Verdict:
         return self._verdict("untestable", ours, None, f"Untestable: {why}.", note)
 
+    def not_run(self, why: str) -> Verdict:
+        """``untestable``: the profile does not run the experiment the claim reads (``why`` says
+        which, and where it is run), so there is nothing to evaluate."""
+        return self._untestable(f"not run in this profile: {why}")
+
 
 def _level_of_bound(q: Quantity, op: str, bound: float, direction: float | None) -> tuple[str, str]:
     point, whole = _compare(q, op, bound)

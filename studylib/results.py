@@ -64,7 +64,8 @@ def budget_entry(experiment: str, paper: dict, profile: dict) -> dict:
     early-stopped cell, its cap), ``cells``, ``seeds`` and ``stopping`` (``"epochs"`` or
     ``"early_stop"``). A number the paper does not give is ``None``. ``ratio`` is profile updates /
     paper updates a cell (``None`` when the paper's is not known): the rule of issue 15 is a ratio
-    of at least 1 for every cell a profile keeps (``ci`` exempt)."""
+    of at least 1 for every cell a profile keeps (``ci`` exempt). An experiment the profile drops
+    has ``profile`` cells 0 (its other numbers ``None``) and ratio ``None``."""
     if not isinstance(experiment, str) or not experiment:
         raise ValueError("a budget entry needs the experiment's name")
     for side, d in (("paper", paper), ("profile", profile)):
@@ -72,13 +73,14 @@ def budget_entry(experiment: str, paper: dict, profile: dict) -> dict:
             raise ValueError(f"budget {experiment!r}: {side} must have exactly the keys {', '.join(BUDGET_SIDE_KEYS)}")
         if d["stopping"] not in STOPPING:
             raise ValueError(f"budget {experiment!r}: {side} stopping must be one of {', '.join(STOPPING)}")
+        dropped = side == "profile" and d["cells"] == 0
         for k in BUDGET_SIDE_KEYS[:-1]:
             v = d[k]
-            if v is None and side == "paper":
+            if v is None and (side == "paper" or dropped) or (k == "cells" and dropped):
                 continue
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
                 raise ValueError(f"budget {experiment!r}: {side} {k} must be a positive number, got {v!r}")
-    ratio = None if paper["updates"] is None else profile["updates"] / paper["updates"]
+    ratio = None if paper["updates"] is None or profile["updates"] is None else profile["updates"] / paper["updates"]
     return {"experiment": experiment, "paper": dict(paper), "profile": dict(profile), "ratio": ratio}
 
 

@@ -549,12 +549,15 @@ def test_fnn_job_keeps_every_seeds_train_and_test_error():
 
 
 def test_default_compares_learners_on_three_seeds_and_keeps_the_training_depth():
-    """Issue 14: every comparison of learners in default on >= 3 seeds, paid for by breadth (one
-    LNN sample count fewer), never by shorter training of a cell it keeps."""
-    d = studies.resolve(lf.STUDY, "default")
+    """Issues 14 and 15: every comparison of learners in default on >= 3 seeds, at the paper's
+    epochs (the chosen FNN, on a quarter of the paper's samples, at 4x its epochs: the paper's
+    updates), paid for by breadth, never by shorter training of a cell it keeps."""
+    d, p = studies.resolve(lf.STUDY, "default"), studies.resolve(lf.STUDY, "paper")
     assert min(d.lnn_seeds, d.study_seeds, d.fnn_seeds, d.fnn_study_seeds) >= 3
-    assert (d.lnn_epochs, d.study_epochs, d.fnn_epochs, d.fnn_study_epochs) == ((40, 10, 10), (5, 1, 1), (20, 10), (16, 8))
-    assert d.sample_counts == (5000, 20000, 50000)  # 3,500 / 14,000 / 35,000 training: the levels_off test's points
+    assert (d.lnn_epochs, d.study_epochs, d.fnn_study_epochs) == ((40, 10, 10), (40, 10, 10), (100, 50))
+    assert d.fnn_study_samples == p.fnn_study_samples == 50_000
+    assert d.fnn_epochs == (400, 200) and d.fnn_samples * 4 == p.fnn_samples
+    assert set(d.fnn_sample_counts) <= set(p.fnn_sample_counts)  # the paper's own counts
     assert lf.FNN_ACTIVATIONS == lf.LNN_ACTIVATIONS == ("softplus", "sigmoid", "relu", "tanh")
 
 
@@ -587,11 +590,40 @@ def test_the_budget_gives_the_papers_updates_a_cell():
 
 def test_the_budget_follows_the_profile():
     from studylib import results
-    P = studies.resolve(lf.STUDY, "default").replace(study_epochs=(4, 1, 1), fnn_epochs=(100, 50))
+    P = studies.resolve(lf.STUDY, "default").replace(lnn_studies=lf.LNN_STUDIES, study_epochs=(4, 1, 1),
+                                                     fnn_epochs=(100, 50))
     rows = {e["experiment"]: results.budget_entry(**e) for e in lf.training_budget(P)}
     assert rows["LNN activation study (§3.3)"]["ratio"] == pytest.approx(6 / 60)
     assert rows["FNN, the chosen network (§3.4)"]["ratio"] == pytest.approx(
         np.ceil(P.fnn_samples * 0.7 / 32) * 150 / (4375 * 150))
+    # a study the profile leaves out shows no cells and no ratio
+    rows = {e["experiment"]: results.budget_entry(**e) for e in lf.training_budget(P.replace(lnn_studies=("size",)))}
+    assert rows["LNN activation study (§3.3)"]["profile"]["cells"] == 0
+    assert rows["LNN activation study (§3.3)"]["ratio"] is None
+    assert rows["LNN size study (§3.3; the paper lists no grid)"]["profile"]["cells"] == 4
+
+
+def test_the_default_profile_trains_every_cell_it_keeps_to_the_papers_updates():
+    """Issue 15: `default` cuts breadth, never depth: each experiment it trains makes at least the
+    paper's updates a cell; the LNN side studies, which it cannot afford at the paper's epochs,
+    it drops whole (0 cells), and the paper profile keeps them all."""
+    from studylib import results
+    rows = [results.budget_entry(**e) for e in lf.training_budget(studies.resolve(lf.STUDY, "default"))]
+    kept = [r for r in rows if r["profile"]["cells"]]
+    assert len(kept) >= 6 and all(r["ratio"] is None or r["ratio"] >= 1 for r in kept), \
+        [(r["experiment"], r["ratio"]) for r in kept if r["ratio"] is not None and r["ratio"] < 1]
+    assert all(r["ratio"] is not None for r in kept if "beyond" not in r["experiment"])
+    dropped = {r["experiment"].split(",")[0].split(" (")[0] for r in rows if not r["profile"]["cells"]}
+    assert dropped == {"LNN activation study", "LNN size study", "LNN sample-count study",
+                       "extrapolation LNN and plain FNN"}
+    assert studies.resolve(lf.STUDY, "paper").lnn_studies == lf.LNN_STUDIES
+
+
+def test_a_side_study_left_out_is_untestable_and_says_where_it_runs():
+    import importlib
+    lc = importlib.import_module("studylib.studies.lnn_flexure.claims")  # the module, not the function
+    v = lc.CLAIMS["lnn_tanh_preferred"].not_run(lc.NOT_TRAINED.format("activation"))
+    assert v.verdict == "untestable" and "not run in this profile" in v.reason and "paper profile" in v.reason
 
 
 def test_each_test_run_has_its_own_force_offset_and_training_runs_keep_their_groups(P):
@@ -611,3 +643,20 @@ def test_each_test_run_has_its_own_force_offset_and_training_runs_keep_their_gro
     assert all(s.offset is None for s in lf.train_specs(P))
     with pytest.raises(ValueError, match="force_offset must be two finite forces"):
         lf.make_plant().dataset(np.zeros((5, 2)), force_offset=(0.1,))
+
+
+def test_the_side_study_figure_and_tables_say_when_an_lnn_study_is_left_out():
+    import matplotlib
+    matplotlib.use("Agg")
+    cell = {"best_mae": 0.1, "std": 0.01, "mean": 0.11, "train_mae": 0.09, "test_mae": 0.12}
+    fnn = {"activation": {a: cell for a in lf.FNN_ACTIVATIONS}, "size": {"2x8": cell, "4x32": cell},
+           "samples": {10000: cell, 50000: cell}}
+    lnn = {"activation": {}, "size": {}, "samples": {}, "samples_train": {}, "extrap": {}}
+    fig = lf.plot_studies_fig4(lnn, fnn)
+    texts = [t.get_text() for ax in fig.axes for t in ax.texts]
+    assert sum("not trained in this profile" in t for t in texts) == 3
+    fig = lf.plot_extrapolation(None, {}, lnn, None, None)
+    assert "not trained in this profile" in fig.axes[0].texts[0].get_text()
+    header, rows = lf.study_rows({}, "activation")
+    assert len(rows) == 1 and "not trained" in rows[0][0] and len(rows[0]) == len(header)
+    assert lf.extrapolation(None, lnn, None, None) == {}

@@ -205,6 +205,17 @@ def test_a_budget_side_counts_the_short_last_batch_as_an_update():
     assert entry["ratio"] == 7 / 60
 
 
+def test_an_experiment_the_profile_drops_has_no_cells_and_no_ratio(tmp_path):
+    dropped = results.budget_side(None, None, None, 0, None)
+    entry = results.budget_entry("x", results.budget_side(14_000, 60, 32, 1, 10), dropped)
+    assert entry["ratio"] is None and entry["profile"]["cells"] == 0
+    run = results.Run("demo_study", {"profile": "default", "seed": 0}, tmp_path / "demo_study")
+    run.record_budget([{"experiment": "x", "paper": _side(100), "profile": dropped}])
+    results.validate(run.document())
+    with pytest.raises(ValueError, match="cells must be a positive number"):  # only a dropped one may be empty
+        results.budget_entry("x", _side(100), {**_side(100), "cells": -1})
+
+
 @pytest.mark.parametrize("paper, profile, match", [
     (_side(100), {**_side(100), "extra": 1}, "exactly the keys"),
     (_side(100), _side(100, stopping="patience"), "stopping must be one of"),

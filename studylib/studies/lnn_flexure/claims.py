@@ -114,6 +114,12 @@ def _seeds_text(xs) -> str:
     return "/".join(f"{x:.3g}" for x in xs)
 
 
+# the note of a side study that the profile leaves out (``lnn_studies``)
+NOT_TRAINED = ("the LNN {} study is not in this profile's lnn_studies (at the paper's 60 epochs the LNN side "
+               "studies cost about eight trainings of the chosen LNN); the paper profile trains it, "
+               "figures/paper/01_lnn_flexure")
+
+
 def _activation_note(res: dict) -> str:
     lowest = min(res, key=lambda a: res[a]["best_mae"])
     steady = min(res, key=lambda a: res[a]["std"])
@@ -142,20 +148,29 @@ def claims(wbm: dict, lnn: dict, fnn: dict, t1: dict, test: dict, cl: dict, ex: 
         f"Peak |ΔF| / peak |F| per force: F_x {peak[0]:.3g}, F_y {peak[1]:.3g}. The paper's words are \"less than "
         "about 10 %\" and \"somewhat larger than expected\": a misfit near 10 %, which a near-perfect model does "
         f"not reproduce. Ours is {misfit:.3g}, {where}.")))
-    # -- LNN side studies (per seed, same data and seeds within a grid: paired)
-    act = lnn["activation"]
-    out.append(CLAIMS["lnn_tanh_preferred"].evaluate({a: v["mae_seeds"] for a, v in act.items()},
-                                                 note=_activation_note(act)))
-    size = lnn["size"]
-    out.append(CLAIMS["lnn_size_8x32"].evaluate({k: v["mae_seeds"] for k, v in size.items()}, note=(
-        "Validation MAE per seed (N): " + "; ".join(f"{k} {_seeds_text(v['mae_seeds'])}" for k, v in size.items())
-        + ". The paper reads the best of 10 seeds; the engine compares the seeds' means with their interval.")))
-    smp, nominal = lnn["samples"], lnn["samples_nominal"]
-    curve = {nominal[n]: smp[n]["eval_mae_seeds"] for n in sorted(smp)}
-    out.append(CLAIMS["lnn_flat_above_14k"].evaluate(curve, note=(
-        f"MAE per seed on the common validation set ({lnn['n_eval']} samples) by training samples: "
-        + "; ".join(f"{lnn['samples_train'][n]} {_seeds_text(smp[n]['eval_mae_seeds'])} N" for n in sorted(smp))
-        + " (x is the nominal 70 % of each count).")))
+    # -- LNN side studies (per seed, same data and seeds within a grid: paired); a study the
+    # profile does not train (``lnn_studies``) is untestable, and said so
+    act, size, smp = lnn["activation"], lnn["size"], lnn["samples"]
+    if act:
+        out.append(CLAIMS["lnn_tanh_preferred"].evaluate({a: v["mae_seeds"] for a, v in act.items()},
+                                                     note=_activation_note(act)))
+    else:
+        out.append(CLAIMS["lnn_tanh_preferred"].not_run(NOT_TRAINED.format("activation")))
+    if size:
+        out.append(CLAIMS["lnn_size_8x32"].evaluate({k: v["mae_seeds"] for k, v in size.items()}, note=(
+            "Validation MAE per seed (N): " + "; ".join(f"{k} {_seeds_text(v['mae_seeds'])}" for k, v in size.items())
+            + ". The paper reads the best of 10 seeds; the engine compares the seeds' means with their interval.")))
+    else:
+        out.append(CLAIMS["lnn_size_8x32"].not_run(NOT_TRAINED.format("size")))
+    if smp:
+        nominal = lnn["samples_nominal"]
+        curve = {nominal[n]: smp[n]["eval_mae_seeds"] for n in sorted(smp)}
+        out.append(CLAIMS["lnn_flat_above_14k"].evaluate(curve, note=(
+            f"MAE per seed on the common validation set ({lnn['n_eval']} samples) by training samples: "
+            + "; ".join(f"{lnn['samples_train'][n]} {_seeds_text(smp[n]['eval_mae_seeds'])} N" for n in sorted(smp))
+            + " (x is the nominal 70 % of each count).")))
+    else:
+        out.append(CLAIMS["lnn_flat_above_14k"].not_run(NOT_TRAINED.format("sample-count")))
     # -- FNN side studies
     fs = fnn["size"]
     chosen = f"{fnn['main_layers']}x{fnn['main_neurons']}"
@@ -209,11 +224,14 @@ def claims(wbm: dict, lnn: dict, fnn: dict, t1: dict, test: dict, cl: dict, ex: 
     out.append(CLAIMS["fb_much_smaller"].evaluate(ps["fb_over_ff"], note=(
         f"Per FNN seed {_seeds_text(ps['fb_over_ff'])}; with the white-box feedforward {_g(cl['pd_wb']['fb_over_ff'])}.")))
     # -- extrapolation (beyond the paper)
-    gl, gf = ex["lnn"]["growth_seeds"], ex["fnn"]["growth_seeds"]
-    lo, fo = np.mean(ex["lnn"]["outer_mae_seeds"]), np.mean(ex["fnn"]["outer_mae_seeds"])
-    out.append(CLAIMS["lnn_extrapolates_better"].evaluate({"LNN": gl, "plain FNN": gf}, note=(
-        f"Growth per seed: LNN {_seeds_text(gl)}, FNN {_seeds_text(gf)}. Inner / outer MAE, mean over seeds: LNN "
-        f"{_g(np.mean(ex['lnn']['inner_mae_seeds']))} / {_g(lo)} N, FNN {_g(np.mean(ex['fnn']['inner_mae_seeds']))} / "
-        f"{_g(fo)} N; inner radius {1e3 * ex['radius_m']:.3g} mm."
-        + (f" In absolute terms the LNN is worse outside: {lo / fo:.2g}× the FNN's outer error." if lo > fo else ""))))
+    if ex:
+        gl, gf = ex["lnn"]["growth_seeds"], ex["fnn"]["growth_seeds"]
+        lo, fo = np.mean(ex["lnn"]["outer_mae_seeds"]), np.mean(ex["fnn"]["outer_mae_seeds"])
+        out.append(CLAIMS["lnn_extrapolates_better"].evaluate({"LNN": gl, "plain FNN": gf}, note=(
+            f"Growth per seed: LNN {_seeds_text(gl)}, FNN {_seeds_text(gf)}. Inner / outer MAE, mean over seeds: LNN "
+            f"{_g(np.mean(ex['lnn']['inner_mae_seeds']))} / {_g(lo)} N, FNN {_g(np.mean(ex['fnn']['inner_mae_seeds']))} / "
+            f"{_g(fo)} N; inner radius {1e3 * ex['radius_m']:.3g} mm."
+            + (f" In absolute terms the LNN is worse outside: {lo / fo:.2g}× the FNN's outer error." if lo > fo else ""))))
+    else:
+        out.append(CLAIMS["lnn_extrapolates_better"].not_run(NOT_TRAINED.format("extrapolation")))
     return out

@@ -63,7 +63,9 @@ def extrapolation(data: Data, lnn: dict, plant, P: StudyParams) -> dict:
     """The paper's motivation tested: the inner-trained LNN and plain FNN on the test sets, inside
     and outside the inner workspace. {model: {inner_mae, outer_mae, growth}} of the best seed (by
     validation MAE), and the same per seed (lists: ``inner_mae_seeds``, ``outer_mae_seeds``,
-    ``growth_seeds``)."""
+    ``growth_seeds``); empty when the profile does not train the test (``lnn_studies``)."""
+    if not lnn["extrap"]:
+        return {}  # not in this profile's lnn_studies
     t = data.test_all
     inner = inner_mask(xy_of(t, plant), P)
     X = features(t)

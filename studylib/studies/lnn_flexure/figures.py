@@ -24,6 +24,8 @@ def study_rows(res: dict, key_label: str, test: bool = False):
         ("test MAE (N)",) if test else ())
     rows = [(str(k), v["best_mae"], v["std"], v["mean"], v["train_mae"]) + ((v["test_mae"],) if test else ())
             for k, v in res.items()]
+    if not rows:  # a study the profile does not train (lnn_studies)
+        rows = [("not trained in this profile (lnn_studies)",) + ("—",) * (len(header) - 1)]
     return header, rows
 
 
@@ -120,29 +122,48 @@ def plot_svd(wbm: dict):
     return fig
 
 
+def _not_trained(ax, title: str) -> None:
+    """An empty panel for a study that the profile does not train (``lnn_studies``)."""
+    ax.text(0.5, 0.5, "not trained in this profile\n(lnn_studies; the paper profile trains it)",
+            ha="center", va="center", transform=ax.transAxes, fontsize=9, color="0.4")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_title(title, fontsize=9)
+
+
 def plot_studies_fig4(lnn: dict, fnn: dict):
-    """The side studies: LNN activation, size and samples; FNN activation and size (train/val/test)."""
+    """The side studies: LNN activation, size and samples; FNN activation and size (train/val/test).
+    An LNN study the profile does not train gets an empty panel that says so."""
 
     fig, axes = plt.subplots(2, 3, figsize=(14, 7))
     for ax, res, title in ((axes[0, 0], lnn["activation"], "LNN activation (best ± std over seeds)"),
                            (axes[1, 0], fnn["activation"], "FNN activation")):
+        if not res:
+            _not_trained(ax, title)
+            continue
         keys = list(res)
         ax.bar(keys, [res[k]["best_mae"] for k in keys], yerr=[res[k]["std"] for k in keys], capsize=4)
         ax.set_ylabel("validation MAE (N)")
         ax.set_title(title, fontsize=9)
     keys = list(lnn["size"])
-    axes[0, 1].bar(keys, [lnn["size"][k]["best_mae"] for k in keys], yerr=[lnn["size"][k]["std"] for k in keys],
-                   capsize=3)
-    axes[0, 1].set_title("LNN size (layers x neurons)", fontsize=9)
-    axes[0, 1].tick_params(axis="x", rotation=60, labelsize=7)
+    if keys:
+        axes[0, 1].bar(keys, [lnn["size"][k]["best_mae"] for k in keys], yerr=[lnn["size"][k]["std"] for k in keys],
+                       capsize=3)
+        axes[0, 1].set_title("LNN size (layers x neurons)", fontsize=9)
+        axes[0, 1].tick_params(axis="x", rotation=60, labelsize=7)
+    else:
+        _not_trained(axes[0, 1], "LNN size (layers x neurons)")
     n = sorted(lnn["samples"])
-    axes[0, 2].errorbar([lnn["samples_train"][k] for k in n], [lnn["samples"][k]["best_mae"] for k in n],
-                        yerr=[lnn["samples"][k]["std"] for k in n], marker="o", capsize=3)
-    axes[0, 2].axvline(14000, color="k", ls=":", label="paper: 14,000")
-    axes[0, 2].set_xscale("log")
-    axes[0, 2].set_xlabel("training samples")
-    axes[0, 2].set_title("LNN: MAE against samples", fontsize=9)
-    axes[0, 2].legend(frameon=False)
+    if n:
+        axes[0, 2].errorbar([lnn["samples_train"][k] for k in n], [lnn["samples"][k]["best_mae"] for k in n],
+                            yerr=[lnn["samples"][k]["std"] for k in n], marker="o", capsize=3)
+        axes[0, 2].axvline(14000, color="k", ls=":", label="paper: 14,000")
+        axes[0, 2].set_xscale("log")
+        axes[0, 2].set_xlabel("training samples")
+        axes[0, 2].set_title("LNN: MAE against samples", fontsize=9)
+        axes[0, 2].legend(frameon=False)
+    else:
+        _not_trained(axes[0, 2], "LNN: MAE against samples")
     keys = list(fnn["size"])
     x = np.arange(len(keys))
     for k, (part, lab) in enumerate((("train_mae", "train"), ("best_mae", "validation"), ("test_mae", "test"))):
@@ -158,7 +179,8 @@ def plot_studies_fig4(lnn: dict, fnn: dict):
     axes[1, 2].set_title("Fig. 4: FNN MAE against samples", fontsize=9)
     axes[1, 2].legend(frameon=False)
     for ax in axes.ravel():
-        ax.set_ylabel("MAE (N)")
+        if ax.get_yticks().size:
+            ax.set_ylabel("MAE (N)")
     fig.tight_layout()
     return fig
 
@@ -208,7 +230,13 @@ def plot_fig6_fig7(cl: dict):
 
 
 def plot_extrapolation(data: Data, ex: dict, lnn: dict, plant, P: StudyParams):
+    """Test MAE against the distance from the workspace's centre for the inner-trained LNN and
+    plain FNN; an empty panel that says so when the profile does not train them (``ex`` empty)."""
 
+    if not ex:
+        fig, ax = plt.subplots(figsize=(6.5, 3.8))
+        _not_trained(ax, "Extrapolation: trained inside the circle only")
+        return fig
     t = data.test_all
     xy = xy_of(t, plant)
     r = np.linalg.norm(xy, axis=1)

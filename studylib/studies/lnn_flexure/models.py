@@ -27,6 +27,9 @@ LNN_ACTIVATIONS = ("softplus", "sigmoid", "relu", "tanh")    # section 3.3, on 6
 # the four activations section 3.3 names (the grid held leaky ReLU in place of sigmoid until the
 # claims audit; no activation outside the paper's list is a candidate of its choice).
 FNN_ACTIVATIONS = ("softplus", "sigmoid", "relu", "tanh")    # section 3.4, on 3 × 16
+# the LNN's side studies (section 3.3) and the extrapolation test: a profile trains any of them
+# (``lnn_studies``); at the paper's 60 epochs they cost about eight trainings of the chosen LNN
+LNN_STUDIES = ("activation", "size", "samples", "extrapolation")
 N_WHITE_BOX = 13                # 5 mass/inertia, 6 stiffness, 2 damping (section 2.2)
 N_OFFSET = 4                    # 2 × 2 offsets: (F_x, F_y) for sets 1-7 and for sets 8-9
 
@@ -357,17 +360,20 @@ def training_budget(P: StudyParams) -> list[dict]:
     fnn_p = lambda n, cells: budget_side(train_part(n, PAPER_TRAIN_FRACTION), PAPER_FNN["epochs"], PAPER_BATCH,
                                          cells, PAPER_FNN["seeds"])
     here = lambda n, epochs, cells, seeds: budget_side(train_part(n, ours), sum(epochs), P.batch_size, cells, seeds)
+    dropped = budget_side(None, None, None, 0, None)  # a study this profile does not train
+    lnn_here = lambda study, n, epochs, cells, seeds: (here(n, epochs, cells, seeds) if study in P.lnn_studies
+                                                       else dropped)
     n_sizes, n_fnn_sizes = len(P.size_layers) * len(P.size_neurons), len(P.fnn_size_layers) * len(P.fnn_size_neurons)
     rows = [
         ("LNN, the chosen network (§3.3)", lnn_p(PAPER_LNN["samples"], 1), here(P.lnn_samples, P.lnn_epochs, 1, P.lnn_seeds)),
         ("LNN activation study (§3.3)", lnn_p(PAPER_LNN["samples"], len(LNN_ACTIVATIONS)),
-         here(P.lnn_samples, P.study_epochs, len(LNN_ACTIVATIONS), P.study_seeds)),
+         lnn_here("activation", P.lnn_samples, P.study_epochs, len(LNN_ACTIVATIONS), P.study_seeds)),
         ("LNN size study (§3.3; the paper lists no grid)", lnn_p(PAPER_LNN["samples"], None),
-         here(P.lnn_samples, P.study_epochs, n_sizes, P.study_seeds)),
+         lnn_here("size", P.lnn_samples, P.study_epochs, n_sizes, P.study_seeds)),
     ]
     at_count = lambda n, epochs, seeds: budget_side(train_part(n, ours), epochs, PAPER_BATCH, None, seeds)
     rows += [(f"LNN sample-count study, {n:,} samples (§3.3; the paper lists no grid)",
-              at_count(n, PAPER_LNN["epochs"], PAPER_LNN["seeds"]), here(n, P.study_epochs, 1, P.study_seeds))
+              at_count(n, PAPER_LNN["epochs"], PAPER_LNN["seeds"]), lnn_here("samples", n, P.study_epochs, 1, P.study_seeds))
              for n in P.sample_counts]
     rows += [
         ("FNN, the chosen network (§3.4)", fnn_p(PAPER_FNN["samples"], 1), here(P.fnn_samples, P.fnn_epochs, 1, P.fnn_seeds)),
@@ -381,7 +387,7 @@ def training_budget(P: StudyParams) -> list[dict]:
              for n in P.fnn_sample_counts]
     beyond = budget_side(None, None, None, None, None)
     rows += [("extrapolation LNN and plain FNN (beyond the paper)", beyond,
-              here(P.lnn_samples, P.study_epochs, 2, P.study_seeds))]
+              lnn_here("extrapolation", P.lnn_samples, P.study_epochs, 2, P.study_seeds))]
     return [{"experiment": name, "paper": paper, "profile": profile} for name, paper, profile in rows]
 
 
@@ -396,9 +402,10 @@ def _lnn_job(d: Dataset, sub: Subset, P: StudyParams, layers, neurons, activatio
 
 
 def lnn_stage(data: Data, P: StudyParams, plant) -> dict:
-    """Section 3.3 in one batch of parallel jobs: the chosen LNN (``lnn_seeds``), the activation
-    study, the size study, the sample-count study, and the extrapolation pair (an LNN and a
-    plain FNN of the same size trained on the inner workspace only).
+    """Section 3.3 in one batch of parallel jobs: the chosen LNN (``lnn_seeds``) and the side
+    studies that ``P.lnn_studies`` names: the activation study, the size study, the sample-count
+    study, and the extrapolation pair (an LNN and a plain FNN of the same size trained on the inner
+    workspace only). A study not named has no cells: its entry below is empty.
 
     Returns {"main": result with "model" and "subset", "activation": {act: result},
     "size": {(layers, neurons) label: result}, "samples": {n: result}, "extrap": {...}}.
@@ -407,10 +414,11 @@ def lnn_stage(data: Data, P: StudyParams, plant) -> dict:
     main_sub = split_subset(len(d), P.lnn_samples, lab, child_stream(P.seed, "LNN subset"))
     jobs = {"main": _lnn_job(d, main_sub, P, P.lnn_layers, P.lnn_neurons, P.lnn_activation, P.lnn_seeds,
                              P.lnn_epochs, "main", keep=True)}
-    for act in LNN_ACTIVATIONS:
+    studies = set(P.lnn_studies)
+    for act in LNN_ACTIVATIONS if "activation" in studies else ():
         jobs[f"act/{act}"] = _lnn_job(d, main_sub, P, P.act_layers, P.act_neurons, act, P.study_seeds,
                                       P.study_epochs, f"{P.act_layers}x{P.act_neurons} {act}")
-    for layers in P.size_layers:
+    for layers in P.size_layers if "size" in studies else ():
         for neurons in P.size_neurons:
             jobs[f"size/{layers}x{neurons}"] = _lnn_job(d, main_sub, P, layers, neurons, "tanh", P.study_seeds,
                                                         P.study_epochs, f"{layers}x{neurons}")
@@ -418,7 +426,8 @@ def lnn_stage(data: Data, P: StudyParams, plant) -> dict:
     # sample carries the global validation label, so no model of the sweep trained on it): a sweep
     # compared on one set, not each count on its own validation samples
     common = np.sort(main_sub.val)
-    for n in P.sample_counts:
+    counts = P.sample_counts if "samples" in studies else ()
+    for n in counts:
         sub = split_subset(len(d), n, lab, child_stream(P.seed, "LNN sample-count subset", n))
         jobs[f"samples/{n}"] = _lnn_job(d, sub, P, P.lnn_layers, P.lnn_neurons, P.lnn_activation,
                                         P.study_seeds, P.study_epochs, f"{n} samples", eval_idx=common)
@@ -427,24 +436,26 @@ def lnn_stage(data: Data, P: StudyParams, plant) -> dict:
     pick = inner[subsample(len(inner), P.lnn_samples)]
     rng = child_stream(P.seed, "inner-workspace subset")
     isub = Subset(rng.permutation(pick[~lab[pick]]), rng.permutation(pick[lab[pick]]))
-    jobs["extrap/lnn"] = _lnn_job(d, isub, P, P.lnn_layers, P.lnn_neurons, P.lnn_activation, P.study_seeds,
-                                  P.study_epochs, "inner LNN", keep=True)
-    jobs["extrap/fnn"] = FNNJob(layers=P.lnn_layers, neurons=P.lnn_neurons, activation="tanh",
-                                n_seeds=P.study_seeds, epochs=tuple(P.study_epochs), lrs=tuple(P.lnn_lrs),
-                                batch_size=P.batch_size, seed=P.seed, X=features(d, isub.train),
-                                y=d.tau[isub.train], X_val=features(d, isub.val), y_val=d.tau[isub.val],
-                                label="inner plain FNN", keep_model=True, x_scaler="standard")
+    if "extrapolation" in studies:
+        jobs["extrap/lnn"] = _lnn_job(d, isub, P, P.lnn_layers, P.lnn_neurons, P.lnn_activation, P.study_seeds,
+                                      P.study_epochs, "inner LNN", keep=True)
+        jobs["extrap/fnn"] = FNNJob(layers=P.lnn_layers, neurons=P.lnn_neurons, activation="tanh",
+                                    n_seeds=P.study_seeds, epochs=tuple(P.study_epochs), lrs=tuple(P.lnn_lrs),
+                                    batch_size=P.batch_size, seed=P.seed, X=features(d, isub.train),
+                                    y=d.tau[isub.train], X_val=features(d, isub.val), y_val=d.tau[isub.val],
+                                    label="inner plain FNN", keep_model=True, x_scaler="standard")
     names = list(jobs)
     res = dict(zip(names, run_jobs([jobs[k] for k in names], P, "LNN trainings")))
     out = {"main": res["main"] | {"subset": main_sub},
            "activation": {k.split("/", 1)[1]: v for k, v in res.items() if k.startswith("act/")},
            "size": {k.split("/", 1)[1]: v for k, v in res.items() if k.startswith("size/")},
            "samples": {int(k.split("/", 1)[1]): v for k, v in res.items() if k.startswith("samples/")},
-           "extrap": {"lnn": res["extrap/lnn"], "fnn": res["extrap/fnn"], "n_inner_train": int(len(isub.train))}}
-    out["samples_train"] = {n: int(len(jobs[f"samples/{n}"].X)) for n in P.sample_counts}
+           "extrap": ({"lnn": res["extrap/lnn"], "fnn": res["extrap/fnn"], "n_inner_train": int(len(isub.train))}
+                      if "extrapolation" in studies else {})}
+    out["samples_train"] = {n: int(len(jobs[f"samples/{n}"].X)) for n in counts}
     # the nominal training part of each count (the paper's "14,000 or 35,000 samples" are 70 % of 20,000
     # and 50,000): the sweep's x in the claim, where the evenly spaced subsets give 14,036 or 34,980
-    out["samples_nominal"] = {n: int(round(n * (1 - P.val_fraction))) for n in P.sample_counts}
+    out["samples_nominal"] = {n: int(round(n * (1 - P.val_fraction))) for n in counts}
     out["n_eval"] = int(len(common))
     out["main_layers"], out["main_neurons"] = P.lnn_layers, P.lnn_neurons
     return out
