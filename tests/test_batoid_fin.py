@@ -119,10 +119,13 @@ def test_the_calibration_parameters_take_only_nano17_calibrations(P):
 
 
 def test_sequence_parameters_may_not_be_empty(P):
-    for name in ("sweep_mlp", "sweep_lstm"):
-        for bad in ((), (2,)):
-            with pytest.raises(ParameterError, match=f"'{name}' must have at least 2 values"):
-                P.replace(**{name: bad})
+    for bad in ((), (2,)):
+        with pytest.raises(ParameterError, match="'sweep_mlp' must .*at least 2"):
+            P.replace(sweep_mlp=bad)
+    # the LSTM sweep may be left out whole, but a sweep of one depth is no sweep
+    assert P.replace(sweep_lstm=()).sweep_lstm == ()
+    with pytest.raises(ParameterError, match="'sweep_lstm' must be at least two increasing layer counts, or empty"):
+        P.replace(sweep_lstm=(2,))
     with pytest.raises(ParameterError, match="'split' must have 3 values"):
         P.replace(split=())
 
@@ -154,7 +157,7 @@ def test_counts_the_data_cannot_give_are_refused_with_the_studys_arithmetic(P):
 
 
 @pytest.mark.parametrize("name, value, message", [
-    ("sweep_lstm", "()", "'sweep_lstm' must have at least 2 values"),
+    ("sweep_lstm", "(3,)", "'sweep_lstm' must be at least two increasing layer counts, or empty"),
     ("batch_size", "1000", "'batch_size' = 1000 asks for more windows"),
     ("cutoff_hz", "0.1", "'cutoff_hz' = 0.1 Hz is below"),
     ("seed", str(2**32 - 1), "'seed' + n_seeds - 1"),
@@ -184,6 +187,26 @@ def test_jobs_put_the_lstm_seeds_first_and_batch_the_mlp_seeds(P):
     assert all(j.seeds == (0, 1, 2) for j in mlps if j.role != "sweep")
     assert all(j.seeds == (0, 1) and j.epochs == P.sweep_epochs for j in mlps if j.role == "sweep")
     assert {j.data for j in J if j.role == "mlp_raw"} == {"raw"}
+
+
+def test_a_sweep_cell_identical_to_a_compared_model_is_trained_once(P, tmp_path, monkeypatch):
+    """The sweep's chosen depth on the compared models' seeds and cap is the compared training:
+    trained once, read for both (equal summaries), and the rest of the sweep trained as before."""
+    monkeypatch.setenv(parallel.ENV_JOBS, "1")
+    s = _tiny_split()
+    Q = P.replace(epochs=2, sweep_epochs=2, n_seeds=2, sweep_seeds=2, sweep_mlp=(1, 4), sweep_lstm=(1, 2),
+                  data_dir=str(tmp_path))
+    seen = []
+    real = bf.models._train_jobs
+    monkeypatch.setattr(bf.models, "_train_jobs", lambda todo, *a: seen.extend(todo) or real(todo, *a))
+    out = bf.train_all({"filtered": s, "raw": s}, Q)
+    twins = {("MLP", 4, (0, 1)), ("LSTM", 1, (0,)), ("LSTM", 1, (1,))}
+    assert not {(j.kind, j.layers, j.seeds) for j in seen if j.role == "sweep"} & twins
+    assert len(seen) == len(bf.jobs(Q)) - 3
+    by = {(r["kind"], r["layers"]): r for r in out["sweep"]}
+    assert by[("MLP", 4)]["val_acc"] == out["mlp"]["summary"]["val_acc"]
+    assert by[("LSTM", 1)]["val_acc"] == out["lstm"]["summary"]["val_acc"]
+    assert set(by) == {("MLP", 1), ("MLP", 4), ("LSTM", 1), ("LSTM", 2)}
 
 
 def test_train_all_stores_every_training_and_keeps_every_seed(P, tmp_path, monkeypatch):
@@ -586,8 +609,14 @@ def test_the_budget_says_which_cells_can_stop_early():
     mlp, sweep = rows["MLP, 4 hidden layers (§IV.C)"], rows["MLP layer sweep (Fig. 4; depths not listed)"]
     assert mlp["paper"]["samples"] == 2460 and mlp["profile"]["samples"] == 2460   # 6 × 10 sequences × 41 flaps
     assert mlp["paper"]["stopping"] == "early_stop" and mlp["ratio"] is None       # the paper gives no epochs
-    assert mlp["profile"]["stopping"] == "early_stop" and mlp["profile"]["updates"] == 77 * 300
+    assert mlp["profile"]["stopping"] == "early_stop" and mlp["profile"]["updates"] == 77 * 1000
     # a 25-epoch cap under a patience of 30 can never stop early: it trains a fixed 25 epochs
     assert sweep["profile"]["stopping"] == "epochs" and sweep["profile"]["updates"] == 77 * 25
     paper = [results.budget_entry(**e) for e in bf.training_budget(studies.resolve(bf.STUDY, "paper"))]
     assert {e["profile"]["stopping"] for e in paper} == {"early_stop"}
+    # issue 15: the default trains every cell it keeps to early stopping, on >= 3 seeds (issue 14),
+    # and leaves the LSTM sweep out whole (0 cells) rather than cap it
+    default = {e["experiment"]: results.budget_entry(**e) for e in bf.training_budget(studies.resolve(bf.STUDY, "default"))}
+    kept = [e for e in default.values() if e["profile"]["cells"]]
+    assert {e["profile"]["stopping"] for e in kept} == {"early_stop"} and min(e["profile"]["seeds"] for e in kept) >= 3
+    assert default["LSTM layer sweep (Fig. 4; depths not listed)"]["profile"]["cells"] == 0

@@ -57,7 +57,7 @@ class Params(StudyParams):
     batch_size: int = bounded(1, 100_000)          # paper: not stated (Keras' default 32)
     lr: float = bounded(0.0, 10.0, lo_open=True)   # Adam learning rate (paper: not stated; Adam's default 1e-3)
     sweep_mlp: tuple[int, ...] = bounded(1, 200, min_length=2)   # MLP hidden-layer counts of Fig. 4 (paper: up to 50)
-    sweep_lstm: tuple[int, ...] = bounded(1, 200, min_length=2)  # LSTM layer counts of Fig. 4
+    sweep_lstm: tuple[int, ...] = bounded(1, 200, min_length=0)  # LSTM layer counts of Fig. 4 (empty: no LSTM sweep)
     sweep_epochs: int = bounded(1, 100_000)        # maximum epochs of each sweep training
     n_repeats: int = bounded(1, 1000)              # tests of each validation group (paper: 10)
     dtw_radius: int = bounded(1, 10_000)           # fastdtw radius (beside eq. 12's exact DTW, as a check)
@@ -72,8 +72,9 @@ class Params(StudyParams):
                                  f"n_experiments = {self.n_experiments}, got {self.split}")
         for name in ("sweep_mlp", "sweep_lstm"):
             v = getattr(self, name)
-            if list(v) != sorted(set(v)):
-                raise ParameterError(f"parameter {name!r} must be at least two increasing layer counts, got {v}")
+            if list(v) != sorted(set(v)) or (name == "sweep_mlp" or v) and len(v) < 2:
+                raise ParameterError(f"parameter {name!r} must be at least two increasing layer counts"
+                                     f"{'' if name == 'sweep_mlp' else ', or empty (no LSTM sweep)'}, got {v}")
         # what the generated data cannot give, refused before any compute (the study's own arithmetic)
         n_train = window_counts(self)["train"]
         if self.batch_size > n_train:
@@ -98,7 +99,7 @@ class Params(StudyParams):
 
 PROFILES = {
     "ci": dict(calibration_ends=("SI-50-0.5",), n_experiments=5, seqs_per_experiment=2, n_flaps=11, pause_s=0.5, split=(3, 1, 1), epochs=25,
-               patience=10, sweep_mlp=(1, 4), sweep_lstm=(1, 2), sweep_epochs=3, n_repeats=2, n_seeds=2,
+               patience=10, sweep_mlp=(1, 4), sweep_lstm=(1, 2), sweep_epochs=3, n_repeats=2, n_seeds=2, sweep_seeds=1,
                progress=False),
     "paper": dict(epochs=1000, sweep_seeds=3, sweep_mlp=(1, 2, 3, 4, 5, 6, 8, 10, 15, 20, 30, 40, 50),
                   sweep_lstm=(1, 2, 3, 4, 5, 6, 8, 10), sweep_epochs=1000),

@@ -137,7 +137,12 @@ def _sweep_claims(res: dict) -> list:
     else:
         out.append(shallow.evaluate(gaps, note=f"Values: the {KNEE}-layer MLP's validation accuracy minus each "
                                                 f"shallow one's, paired by seed. {notes['MLP']}"))
-    out.append(CLAIMS["lstm_declines_with_depth"].evaluate(l_sw, note=notes["LSTM"]))
+    if l_sw:
+        out.append(CLAIMS["lstm_declines_with_depth"].evaluate(l_sw, note=notes["LSTM"]))
+    else:  # the profile trains no LSTM sweep (sweep_lstm empty)
+        out.append(CLAIMS["lstm_declines_with_depth"].not_run(
+            "sweep_lstm is empty: to early stopping each LSTM depth costs several hundred seconds a seed "
+            "here, more than the default's time; the paper profile sweeps 1-10 layers, figures/paper/02_batoid_fin"))
     kinds = ("MLP", "MLP", "LSTM")
     return [_unless_capped(v, capped[k], cap) for v, k in zip(out, kinds)]
 

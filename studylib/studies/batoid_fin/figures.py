@@ -80,6 +80,10 @@ def plot_fig4(sweep: list[dict]):
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     for kind, colour in (("MLP", "C0"), ("LSTM", "C3")):
         rows = [r for r in sweep if r["kind"] == kind]
+        if not rows:  # a sweep this profile does not train (sweep_lstm empty)
+            axes[1].text(0.5, 0.08, f"{kind} sweep not trained in this profile", ha="center",
+                         transform=axes[1].transAxes, fontsize=8, color=colour)
+            continue
         L = [r["layers"] for r in rows]
         axes[0].plot(L, [np.sum(r["train_s"]) / len(r["seeds"]) for r in rows], "o-", color=colour, label=kind)
         axes[1].plot(L, [100 * np.mean(r["train_acc"]) for r in rows], "o-", color=colour, label=f"{kind} training")

@@ -172,7 +172,8 @@ def training_budget(P: StudyParams) -> list[dict]:
         (f"LSTM, {P.lstm_layers} layer(s) (§IV.C)", paper(1), here(P.epochs, 1, n)),
         ("MLP on the unfiltered data (§IV.A's 15 %)", paper(1), here(P.epochs, 1, n)),
         ("MLP layer sweep (Fig. 4; depths not listed)", paper(None), here(P.sweep_epochs, len(P.sweep_mlp), k)),
-        ("LSTM layer sweep (Fig. 4; depths not listed)", paper(None), here(P.sweep_epochs, len(P.sweep_lstm), k)),
+        ("LSTM layer sweep (Fig. 4; depths not listed)", paper(None),
+         here(P.sweep_epochs, len(P.sweep_lstm), k) if P.sweep_lstm else budget_side(None, None, None, 0, None)),
     ]
     if P.calibration_ends:
         rows.append(("MLP on the other Nano17 calibrations (sensitivity run, beyond the paper)",
@@ -233,12 +234,23 @@ def _train_jobs(todo: list[Job], splits: dict, P: StudyParams) -> list[dict]:
                                          encode=job_to_arrays, decode=job_from_arrays, desc="trainings")
 
 
+def _same_training(a: Job, b: Job) -> bool:
+    return (a.kind, a.layers, a.data, a.seeds, a.epochs) == (b.kind, b.layers, b.data, b.seeds, b.epochs)
+
+
 def train_all(splits: dict, P: StudyParams) -> dict:
     """All trainings of :func:`jobs` (:func:`_train_jobs`): {"mlp", "lstm", "mlp_raw"} →
     {"summary", "pred"} (the compared models, on the filtered data but "mlp_raw"), and "sweep" →
     the Fig. 4 cells' summaries, MLP then LSTM, by layers."""
     todo = jobs(P)
-    done = _train_jobs(todo, splits, P)
+    # a sweep cell identical to a compared model's training (same kind, depth, data, seeds and cap:
+    # the chosen depths when the sweep's seeds are the compared models') is that training: trained
+    # once, its summary read twice, as 01's identical jobs are
+    twin = {j: next((m for m in todo if m.role != "sweep" and _same_training(m, j)), None)
+            for j in todo if j.role == "sweep"}
+    run = [j for j in todo if twin.get(j) is None]
+    trained = dict(zip(run, _train_jobs(run, splits, P)))
+    done = [trained[twin.get(j) or j] for j in todo]
     groups: dict = {}
     for job, out in zip(todo, done):
         groups.setdefault((job.role, job.kind, job.layers), []).append((job.seeds, out))
