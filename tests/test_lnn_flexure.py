@@ -660,3 +660,4 @@ def test_the_side_study_figure_and_tables_say_when_an_lnn_study_is_left_out():
     header, rows = lf.study_rows({}, "activation")
     assert len(rows) == 1 and "not trained" in rows[0][0] and len(rows[0]) == len(header)
     assert lf.extrapolation(None, lnn, None, None) == {}
+    assert "not trained in this profile" in lf.describe_extrapolation({})

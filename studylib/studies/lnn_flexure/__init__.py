@@ -28,7 +28,7 @@ from .data import (FIG5_WAVELENGTHS, NAME, PIPELINE, TEST_GROUP, TEST_WAVELENGTH
                    run_offset_std, simulate,
                    split_subset, stored_samples, subsample, test_specs, track_spec, train_specs, unmodelled_effects,
                    validation_labels, xy_of)
-from .evaluation import CONTROLLERS, closed_loop, extrapolation, offline_test, reference_track, table1
+from .evaluation import CONTROLLERS, closed_loop, describe_extrapolation, extrapolation, offline_test, reference_track, table1
 from .figures import (closed_loop_rows, plot_extrapolation, plot_fig3, plot_fig5, plot_fig6_fig7, plot_paths,
                       plot_studies_fig4, plot_svd, study_rows, table1_rows, test_rows)
 from .models import (FNN_ACTIVATIONS, LNN_ACTIVATIONS, LNN_STUDIES, N_OFFSET, N_WHITE_BOX, RESIDUAL_TOL, Combined, FNNJob,
@@ -164,7 +164,7 @@ __all__ = [  # what the notebook and the tests use
     "offset_columns", "white_box_regressor", "stack", "identify", "white_box", "wb_force", "lr_schedule",
     "make_lnn", "make_fnn", "seed_summary", "run_lnn_job", "run_fnn_job", "job_key", "run_jobs", "lnn_stage",
     "lnn_force", "fnn_stage", "combined_per_seed", "numbers", "train_times", "training_budget",
-    "table1", "offline_test", "extrapolation", "reference_track", "closed_loop",
+    "table1", "offline_test", "extrapolation", "describe_extrapolation", "reference_track", "closed_loop",
     "table1_rows", "study_rows", "test_rows", "closed_loop_rows", "plot_paths", "plot_fig3", "plot_svd",
     "plot_studies_fig4", "plot_fig5", "plot_fig6_fig7", "plot_extrapolation",
 ]

@@ -81,6 +81,14 @@ def extrapolation(data: Data, lnn: dict, plant, P: StudyParams) -> dict:
     return out
 
 
+def describe_extrapolation(ex: dict) -> str:
+    """One line on :func:`extrapolation`'s result for the notebook."""
+    if not ex:
+        return "extrapolation test: not trained in this profile (lnn_studies; the paper profile trains it)"
+    return (f"growth outside the training region: LNN {ex['lnn']['growth']:.2f}×, "
+            f"plain FNN {ex['fnn']['growth']:.2f}×")
+
+
 # == closed loop (section 3.6) ====================================================================
 def reference_track(P: StudyParams, plant):
     """The λ = 4.0 reference in actuator angles: (t, q_ref, q̇_ref, q̈_ref) at the plant's step."""
