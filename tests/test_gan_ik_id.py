@@ -600,9 +600,11 @@ def test_table3_search_picks_the_lowest_summed_validation_error(P_ci, tmp_path):
     space = {"layers": (1, 2), "hidden": (4, 16), "activation": ("relu", "leaky_relu"), "negative_slope": (0.1,)}
     best, trials = gi.tune(P, data, evals=3, space=space, methods=("GAN", "Base"), jobs=1)
     assert set(best) == {"ik"} and len(trials["ik"]) == 3
-    arch, loss = min(trials["ik"], key=lambda t: t[1])
+    full = [t for t in trials["ik"] if not t["pruned"]]
+    top = min(full, key=lambda t: t["loss"])
+    arch, loss = top["arch"], top["loss"]
     assert best["ik"] == arch and all(arch[k] in space[k] for k in space)
-    assert loss > 0
+    assert loss > 0 and all(t["loss"] >= loss for t in trials["ik"])
     again, trials2 = gi.tune(P, data, evals=3, space=space, methods=("GAN", "Base"), jobs=1)  # seeded, stored
     assert again == best and trials2 == trials
     net = gi.net_config(P, best)
@@ -610,6 +612,42 @@ def test_table3_search_picks_the_lowest_summed_validation_error(P_ci, tmp_path):
     assert set(gi.TABLE3) == {"layers", "hidden", "activation", "negative_slope"}
     with pytest.raises(ValueError, match="evaluation"):
         gi.tune(P, data, evals=0)
+
+
+def test_a_trial_that_cannot_beat_the_best_stops_before_its_dearer_cells(P_ci, tmp_path, monkeypatch):
+    """The search's pruning rule (issue 17): a trial whose cheaper methods already sum to the best
+    complete trial's loss runs none of its remaining cells and reports that partial sum; the pick is
+    the best complete trial, as without pruning."""
+    import importlib
+    search = importlib.import_module("studylib.studies.gan_ik_id.search")
+    P, data, _ = _toy_sweep(P_ci, tmp_path)
+    ran = []
+    rmse = {4: 1.0, 16: 3.5}  # per cell, by hidden width: width 4 is the better choice
+
+    def fake_sweep(cells, data, P, jobs=None, scheduler=None, net=None):
+        ran.append([(c["method"], net["ik"]["hidden"]) for c in cells])
+        return [{"val_rmse": rmse[net["ik"]["hidden"]] * (2.0 if c["method"] == "GAN" else 1.0)} for c in cells]
+
+    monkeypatch.setattr(search, "run_sweep", fake_sweep)
+    space = {"layers": (1,), "hidden": (4, 16), "activation": ("relu",), "negative_slope": (0.1,)}
+    best, trials = gi.tune(P, data, evals=8, space=space, methods=("GAN", "Base"), jobs=1)
+    log = trials["ik"]
+    assert best["ik"]["hidden"] == 4
+    scale = {r: float(np.std(data[(r, "ik")]["Y_pool"])) for r in ("mico", "fetch") if (r, "ik") in data}
+    full4 = sum((1.0 + 2.0) / v for v in scale.values())
+    for t in log:
+        if t["arch"]["hidden"] == 4:
+            assert not t["pruned"] and t["loss"] == pytest.approx(full4)
+    first4 = next(i for i, t in enumerate(log) if t["arch"]["hidden"] == 4)
+    later16 = [t for t in log[first4 + 1:] if t["arch"]["hidden"] == 16]
+    assert later16, "the toy search should try the worse width after the better one"
+    base16 = sum(3.5 / v for v in scale.values())
+    assert base16 > full4  # the worse width's baseline cells alone already reach the best
+    for t in later16:  # so its GAN cells never run
+        assert t["pruned"] and t["cells"] == len(scale) and t["loss"] == pytest.approx(base16)
+    assert [m for group in ran for m, _ in group][:len(scale)] == ["Base"] * len(scale)  # cheapest first
+    n_pruned = sum(t["pruned"] for t in log)
+    assert sum(len(g) for g in ran) == 2 * len(scale) * len(log) - len(scale) * n_pruned
 
 
 SWEEP_SCRIPT = '''

@@ -17,6 +17,12 @@ TABLE3 = {"layers": (3, 4, 5, 6, 7, 8), "hidden": (128, 256, 512, 1024),
           "activation": ("relu", "sigmoid", "leaky_relu"), "negative_slope": (0.1, 0.3, 0.4, 0.5, 0.7, 0.9)}
 
 
+# a trial's cells run a method at a time, cheapest first (benchmarks/results/gan_profile.md: an epoch
+# of the baseline, CGAN, LSGAN, BiGAN, DualGAN costs about 0.25 / 0.63 / 0.70 / 1.06 / 5.40 s), so
+# that pruning saves the dearest cells
+TRIAL_ORDER = (BASE, "GAN", "LSGAN", "BiGAN", "DualGAN")
+
+
 def tune(P: StudyParams, data: dict, evals: int | None = None, space: dict | None = None, methods=None,
          jobs: int | None = None, scheduler: str | None = None) -> tuple[dict, dict]:
     """Hyperopt's TPE over Table 3's choices (``space``), one search per task, as section 3.4:
@@ -26,13 +32,22 @@ def tune(P: StudyParams, data: dict, evals: int | None = None, space: dict | Non
     largest data size and the middle σ of the grid, each training a sweep cell (run and stored by
     :func:`run_sweep`, so a rerun resumes); its loss is the sum of the validation RMSEs, each
     divided by the standard deviation of that robot's outputs (robots and units comparable).
-    Returns ({task: arch}, {task: [(arch, loss), ...] in trial order}).
+
+    Pruning (issue 17): the terms of that sum are positive, so once the cells a trial has run sum
+    to at least the best complete trial's loss, the trial cannot beat it. Its cells run a method at
+    a time (all robots of the method together, :data:`TRIAL_ORDER`), and after each method the
+    trial stops if its partial sum has reached the best so far; TPE is told that partial sum (a
+    lower bound of the trial's loss, and no lower than the best). The best choice is then the
+    one the unpruned search would pick among the same trials; later suggestions may differ,
+    since TPE sees the bounds. Returns ({task: arch}, {task: [trial, ...] in trial order}), each
+    trial {"arch", "loss", "pruned", "cells"} (cells: how many of its cells ran).
     """
     space = space or TABLE3
     evals = P.tune_evals if evals is None else int(evals)
     if evals < 1:
         raise ValueError(f"tune needs at least one evaluation, got {evals}")
     methods = tuple(METHODS) if methods is None else tuple(methods)
+    rounds = [m for m in TRIAL_ORDER if m in methods] + [m for m in methods if m not in TRIAL_ORDER]
     size, sigma = max(P.sizes), sorted(P.sigmas)[(len(P.sigmas) - 1) // 2]
     best, trials_out = {}, {}
     for task in TASKS:
@@ -48,16 +63,26 @@ def tune(P: StudyParams, data: dict, evals: int | None = None, space: dict | Non
             arch = {"layers": int(arch["layers"]), "hidden": int(arch["hidden"]),
                     "activation": str(arch["activation"]), "negative_slope": float(arch["negative_slope"])}
             net = net_config(P, {task: arch})
-            res = run_sweep(cells, {k: v for k, v in data.items() if k[1] == task}, P, jobs=jobs,
-                            scheduler=scheduler, net=net)
-            loss = float(sum(r["val_rmse"] / scale[c["robot"]] for c, r in zip(cells, res)))
-            log.append((arch, loss))
+            bar = min((t["loss"] for t in log if not t["pruned"]), default=float("inf"))
+            task_data = {k: v for k, v in data.items() if k[1] == task}
+            done, partial = {}, 0.0
+            for m in rounds:
+                group = [i for i, c in enumerate(cells) if c["method"] == m]
+                res = run_sweep([cells[i] for i in group], task_data, P, jobs=jobs, scheduler=scheduler, net=net)
+                for i, r in zip(group, res):
+                    done[i] = r["val_rmse"] / scale[cells[i]["robot"]]
+                    partial += done[i]
+                if partial >= bar and len(done) < len(cells):
+                    log.append({"arch": arch, "loss": float(partial), "pruned": True, "cells": len(done)})
+                    return float(partial)
+            loss = float(sum(done[i] for i in range(len(cells))))  # in the cells' order, as without pruning
+            log.append({"arch": arch, "loss": loss, "pruned": False, "cells": len(cells)})
             return loss
 
         hs = {k: hp.choice(k, list(v)) for k, v in space.items()}
         trials = hyperopt.Trials()
         hyperopt.fmin(objective, hs, algo=hyperopt.tpe.suggest, max_evals=evals, trials=trials,
                       rstate=child_stream(P.seed, "tpe", task), show_progressbar=False)
-        best[task] = min(log, key=lambda al: al[1])[0]
+        best[task] = min((t for t in log if not t["pruned"]), key=lambda t: t["loss"])["arch"]
         trials_out[task] = log
     return best, trials_out
