@@ -233,6 +233,24 @@ class Claim:
         which, and where it is run), so there is nothing to evaluate."""
         return self._untestable(f"not run in this profile: {why}")
 
+    def on_part(self, verdict: Verdict, missing: str) -> Verdict:
+        """``verdict``, computed on part of the set the claim is about (``missing`` names the rest,
+        which this profile does not run), as a verdict on the whole set: ``fails`` stands, and
+        every other level becomes ``untestable``. Sound only for a test that members added to
+        the set can never make pass once it fails on the part: "every member passes", "the
+        expected candidate is the best", "the spread of the set stays within a bound". The
+        caller asserts that the claim is one of these."""
+        if verdict.claim is not self:
+            raise ValueError(f"claim {self.id}: on_part got the verdict of {verdict.claim.id}")
+        if verdict.verdict == "fails":
+            return Verdict(self, "fails", verdict.ours, verdict.interval,
+                           f"{verdict.reason} It fails on part of the set, so it fails on the whole set: "
+                           f"the part that is not run ({missing}) cannot change that.", verdict.note)
+        return Verdict(self, "untestable", verdict.ours, None,
+                       f"Untestable: on the part this profile runs it would be {verdict.verdict} "
+                       f"({verdict.reason.rstrip('.')}), but {missing} is not run in this profile "
+                       f"and could change it.", verdict.note)
+
 
 def _level_of_bound(q: Quantity, op: str, bound: float, direction: float | None) -> tuple[str, str]:
     point, whole = _compare(q, op, bound)

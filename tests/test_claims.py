@@ -199,6 +199,24 @@ def test_choice_higher_is_better_and_within():
     assert near.evaluate({"8x32": [0.10, 0.12, 0.11], "4x32": [0.10, 0.10, 0.10]}).verdict == "partial"
 
 
+
+def test_a_verdict_on_part_of_the_set_keeps_only_a_failure():
+    """A claim about a whole set, read on the part a profile runs: beaten on the part, it is beaten
+    on the whole (fails stands); winning on the part proves nothing about the rest (untestable)."""
+    ch = C.Choice("c", "GAN is the best of five", expected="GAN")
+    won = ch.evaluate({"GAN": [0.10, 0.11, 0.10], "Base": [0.20, 0.21, 0.20]})
+    lost = ch.evaluate({"GAN": [0.20, 0.21, 0.20], "Base": [0.10, 0.11, 0.10]})
+    assert (won.verdict, lost.verdict) == ("holds", "fails")
+    assert ch.on_part(won, "DualGAN").verdict == "untestable" and not ch.on_part(won, "DualGAN").holds
+    assert ch.on_part(won, "DualGAN").interval is None and "DualGAN" in ch.on_part(won, "DualGAN").reason
+    part = ch.on_part(lost, "DualGAN")
+    assert part.verdict == "fails" and part.interval == lost.interval and part.ours == lost.ours
+    every = C.Every("e", "every method below 1", op="<", threshold=1.0)
+    assert every.on_part(every.evaluate({"a": [0.5, 0.6, 0.5], "b": [0.5, 0.55, 0.6]}), "c").verdict == "untestable"
+    assert every.on_part(every.evaluate({"a": [0.5, 0.6, 0.5], "b": [2.0, 2.1, 2.2]}), "c").verdict == "fails"
+    with pytest.raises(ValueError, match="verdict of"):
+        every.on_part(won, "c")
+
 # -- scorecards -----------------------------------------------------------------------------------
 def test_headline_counts_the_papers_claims_apart_from_the_rest():
     rows = [T.evaluate(0.05).row(), T.evaluate(0.3).row(),

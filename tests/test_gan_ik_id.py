@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from studylib import studies
+from studylib import results, studies
 from studylib.cache import Cache, array_digest
 from studylib.dataset import Dataset
 from studylib.params import ParameterError
@@ -34,10 +34,10 @@ def test_profiles_resolve_and_bad_sizes_are_refused():
     paper = studies.resolve(gi.STUDY, "paper")
     assert paper.sizes == (1, 2, 3, 4, 5, 6) and paper.sigmas == (0.0, 0.2, 0.4, 0.6)
     assert (paper.hidden, paper.layers_ik, paper.layers_id, paper.epochs, paper.data_unit) == (256, 3, 5, 100, 10_000)
-    # Da6 = the whole training pool in the paper profile and in the default one
+    # the largest size is the whole training pool: Da6 in the paper profile, Da1 in the default one
     default = studies.resolve(gi.STUDY, "default")
     for P in (paper, default):
-        assert 6 * P.data_unit == (P.mico_trajectories - 1) * P.mico_samples == P.fetch_samples
+        assert max(P.sizes) * P.data_unit == (P.mico_trajectories - 1) * P.mico_samples == P.fetch_samples
     with pytest.raises(ParameterError, match="sizes"):
         studies.resolve(gi.STUDY, "default", {"sizes": (1, 7)})
     with pytest.raises(ParameterError, match="repeat"):
@@ -48,6 +48,12 @@ def test_profiles_resolve_and_bad_sizes_are_refused():
         studies.resolve(gi.STUDY, "default", {"main_sigma": 0.4})
     with pytest.raises(ParameterError, match="sigma_sweep"):
         studies.resolve(gi.STUDY, "default", {"sigma_sweep": ("fetch/id/Base",)})  # the baseline has no σ
+    with pytest.raises(ParameterError, match="'train_cells' must name"):
+        studies.resolve(gi.STUDY, "default", {"train_cells": ()})
+    with pytest.raises(ParameterError, match="'train_cells': 'mico/ik/CGAN' matches no"):
+        studies.resolve(gi.STUDY, "default", {"train_cells": ("mico/ik/CGAN",)})  # the method is called GAN
+    with pytest.raises(ParameterError, match="without its baseline: add 'fetch/id/Base'"):
+        studies.resolve(gi.STUDY, "default", {"train_cells": ("mico/ik/*", "fetch/id/GAN")})
 
 
 # the default profile keeps 192,000 samples of a MICO and 18,800 of a Fetch trajectory after trimming
@@ -79,7 +85,8 @@ def test_the_limits_themselves_are_accepted():
     """What the waypoints give is accepted to the sample (the same arithmetic as the simulation),
     and an empty sigma_sweep is a valid grid: every GAN at main_sigma."""
     P = studies.resolve(gi.STUDY, "default", {"mico_samples": 192_000, "fetch_samples": 18_800,
-                                                "window": 18_800, "sizes": (1, 2), "sigma_sweep": ()})
+                                                "window": 18_800, "sizes": (1, 2), "data_unit": 1000,
+                                                "sigma_sweep": ()})
     assert (P.mico_samples, P.fetch_samples) == (192_000, 18_800)
     assert {gi.trajectory_samples(r, 50, 4.0) for r in gi.ROBOTS} == {192_000, 18_800}
     assert {c["sigma"] for c in gi.grid(P) if c["method"] != gi.BASE} == {P.main_sigma}
@@ -109,22 +116,30 @@ def test_the_sample_arithmetic_is_the_simulations():
     assert gi.trajectory_samples("mico", 100_000, 4.0) == 399_992_000  # 4e8 samples, counted not built
 
 
-def test_default_trains_every_kept_cell_with_three_seeds_and_keeps_what_the_claims_read():
-    """Issue 14: every comparison of learners in default uses at least 3 seeds; the seeds are paid
-    for with σ values, not with the methods, sizes or epochs the claims need."""
+def test_default_trains_paper_cells_with_three_seeds_on_the_subset_it_names():
+    """Issue 15: every cell the default keeps is a paper cell (the paper's Da1 samples, units,
+    layers, epochs and critic steps: budget ratio 1); breadth is cut by ``train_cells``, chosen by
+    cost before any run (the MICO IK at σ 0.2 without DualGAN). Issue 14: each comparison of
+    learners uses at least 3 seeds."""
     P = studies.resolve(gi.STUDY, "default")
+    paper = studies.resolve(gi.STUDY, "paper")
+    for f in ("data_unit", "val_fraction", "hidden", "layers_ik", "layers_id", "negative_slope", "epochs",
+              "batch_size", "lr", "critic_steps"):
+        assert getattr(P, f) == getattr(paper, f), f
     assert P.seeds >= 3 and gi.sweep_seeds(P) == tuple(range(P.seed, P.seed + P.seeds))
+    assert set(P.sizes) <= set(paper.sizes) and set(P.sigmas) <= set(paper.sigmas)
     cells = gi.grid(P)
-    kept = {(c["robot"], c["task"], c["method"], c["size"]) for c in cells}
-    assert kept == {(r, t, m, s) for r in gi.ROBOTS for t in gi.TASKS for m in gi.METHODS for s in P.sizes}
-    assert min(P.sizes) == 1 and max(P.sizes) * P.data_unit == P.fetch_samples  # Da1 and the whole pool
-    fetch_id = {c["sigma"] for c in cells if (c["robot"], c["task"], c["method"]) == ("fetch", "id", "GAN")}
-    assert fetch_id == set(P.sigmas) and len(P.sigmas) >= 3  # the σ claim's task has an interior σ
+    assert {(c["robot"], c["task"], c["method"], c["size"], c["sigma"]) for c in cells} == (
+        {("mico", "ik", m, 1, 0.2) for m in ("GAN", "LSGAN", "BiGAN")} | {("mico", "ik", "Base", 1, None)})
     per_cell = {}
     for c in cells:
         per_cell.setdefault((c["robot"], c["task"], c["method"], c["size"], c["sigma"]), set()).add(c["seed"])
     assert all(seeds == set(gi.sweep_seeds(P)) for seeds in per_cell.values())
-    assert P.epochs == 30  # the training of a kept cell is as long as before the seeds
+    (row,) = [results.budget_entry(**e) for e in gi.training_budget(P)]
+    assert row["ratio"] == 1.0 and row["profile"]["cells"] == 4
+    from studylib.studies.gan_ik_id.sweep import PAPER_CELLS_A_SIZE
+    assert len(gi.grid(paper)) == paper.seeds * len(paper.sizes) * PAPER_CELLS_A_SIZE  # "*": the whole grid
+
 
 def test_notebook_parameters_cell_is_the_params_fields_in_order():
     nb = json.loads(gi.STUDY.notebook.read_text())
@@ -490,6 +505,49 @@ def test_an_advantage_that_never_existed_does_not_shrink():
     assert v.verdict == "fails" and "advantage at the smallest size fails" in v.reason
 
 
+def _part(T, keep=(("mico", "ik"),), drop=("DualGAN",)):
+    """``T`` cut as ``train_cells`` cuts a grid: only the ``keep`` tasks, without the ``drop`` methods."""
+    return {r: {t: {m: v for m, v in T[r][t].items() if m not in drop} for t in T[r] if (r, t) in keep}
+            for r in T if any(k[0] == r for k in keep)}
+
+
+def test_a_part_of_the_grid_decides_only_what_its_cells_can():
+    """The default's MICO IK without DualGAN: beaten by the baseline on the part, "GAN is the best
+    of five" fails (DualGAN cannot undo it); winning on the part is untestable (DualGAN could);
+    every claim reading a task or method not trained is untestable and names what is missing."""
+    win = _table(lambda s: 0.1, lambda s: 1.2, lambda m, s, sg: 0.3, lambda m, s, sg: 1.0 + OFF[m], sizes=(1,))
+    lose = _table(lambda s: 0.1, lambda s: 0.5, lambda m, s, sg: 0.3, lambda m, s, sg: 1.0 + OFF[m], sizes=(1,))
+    assert _verdicts(win)["mico_ik_gans_beat_base_smallest"] == "holds"  # on the whole grid
+    for T, level in ((_part(win), "untestable"), (_part(lose), "fails")):
+        by_id = {v.id: v for v in gi.claims(T, {"mico": 2.0, "fetch": 2.0})}
+        assert [v.id for v in by_id.values()] == [c.id for c in gi.CLAIMS]
+        small = by_id.pop("mico_ik_gans_beat_base_smallest")
+        assert small.verdict == level and "MICO IK: DualGAN" in small.reason
+        assert all(v.verdict == "untestable" for v in by_id.values()), {k: v.verdict for k, v in by_id.items()}
+        assert "Fetch ID: no cell" in by_id["fetch_id_most_gan_runs_ahead"].reason
+        assert "Da6" in by_id["mico_ik_all_similar_at_full"].reason  # one size: not "the whole data set"
+    # with every method but one task, the claims of that task are read as on the whole grid
+    both = _table(lambda s: 0.1, lambda s: 1.2 if s == 1 else 0.48, lambda m, s, sg: 0.3,
+                  lambda m, s, sg: (1.0 + OFF[m] if s == 1 else 0.5 + 0.2 * OFF[m]) + abs(sg - 0.2))
+    full, part = _verdicts(both), _verdicts(_part(both, drop=()))
+    for k in ("mico_ik_gans_beat_base_smallest", "mico_ik_advantage_shrinks", "mico_ik_all_similar_at_full"):
+        assert part[k] == full[k] == "holds", k
+    # the tables and the figures show the tasks not trained as such
+    header, rows = gi.table_rows(_part(lose), "fetch")
+    assert [r[:2] for r in rows] == [["IK", "not trained in this profile"], ["ID", "not trained in this profile"]]
+    assert all(len(r) == len(header) for r in rows)
+    header, rows = gi.table_rows(_part(lose), "mico")
+    assert rows[0][0] == "IK" and rows[0][header.index("DualGAN test")] == "" and rows[-1][1] == "not trained in this profile"
+    an = {r: {"rmse": 2.0, "rmse_joint": [2.0]} for r in gi.ROBOTS}
+    assert all(row[3:] == [""] * 5 for row in gi.analytical_rows(an, _part(lose))[1])  # no ID cell trained
+    import matplotlib.pyplot as plt
+    P = studies.resolve(gi.STUDY, "default")
+    for fig in (gi.plot_rmse_vs_size(_part(lose), P, an), gi.plot_rmse_vs_sigma(_part(lose))):
+        texts = {ax.get_title(): [t.get_text() for t in ax.texts] for ax in fig.axes}
+        assert texts["MICO IK"] == [] and all("not trained" in texts[k][0] for k in ("MICO ID", "FETCH IK", "FETCH ID"))
+        plt.close(fig)
+
+
 def test_a_sigma_grid_flat_within_the_seed_spread_is_untestable():
     jitter = {0.0: [0.05, -0.05, 0.0], 0.2: [-0.05, 0.05, 0.0], 0.4: [0.0, 0.05, -0.05]}
     T = _table(lambda s: 0.1, lambda s: 1.0, lambda m, s, sg: 0.3,
@@ -653,7 +711,7 @@ def test_a_trial_that_cannot_beat_the_best_stops_before_its_dearer_cells(P_ci, t
 SWEEP_SCRIPT = '''
 import json, os, sys, time
 import numpy as np
-from studylib import studies
+from studylib import results, studies
 from studylib.studies import gan_ik_id as gi
 
 

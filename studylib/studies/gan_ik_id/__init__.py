@@ -74,6 +74,7 @@ class Params(StudyParams):
     sigmas: tuple[float, ...] = bounded(0, 10, min_length=1)   # generator deviations σ, standardised units (paper: 0, .2, .4, .6)
     main_sigma: float = bounded(0, 10)              # the σ of every GAN cell outside sigma_sweep (one of sigmas)
     sigma_sweep: tuple[str, ...]                    # "robot/task/method" patterns (fnmatch) run at every σ of sigmas; () = none
+    train_cells: tuple[str, ...]                    # "robot/task/method" patterns (fnmatch) of the grid trained (paper: "*")
     seeds: int = bounded(1, 1000)                   # seeds per cell: seed, seed + 1, ... (the paper: one run a cell)
     val_fraction: float = bounded(0, 1, lo_open=True, hi_open=True)  # paper: 0.2
     # networks (section 4.3, Table 3)
@@ -101,6 +102,20 @@ class Params(StudyParams):
             if not fnmatch.filter(combos, pattern):
                 raise ParameterError(f"parameter 'sigma_sweep': {pattern!r} matches no robot/task/method "
                                      f"(e.g. 'fetch/id/GAN', 'mico/*/*', '*')")
+        if not self.train_cells:
+            raise ParameterError("parameter 'train_cells' must name at least one robot/task/method (paper: '*')")
+        every = [f"{r}/{t}/{m}" for r in ROBOTS for t in TASKS for m in METHODS]
+        for pattern in self.train_cells:
+            if not fnmatch.filter(every, pattern):
+                raise ParameterError(f"parameter 'train_cells': {pattern!r} matches no robot/task/method "
+                                     f"(e.g. 'mico/ik/*', 'fetch/id/Base', '*')")
+        kept = {c for c in every if any(fnmatch.fnmatchcase(c, pat) for pat in self.train_cells)}
+        for robot in ROBOTS:
+            for task in TASKS:
+                if any(c.startswith(f"{robot}/{task}/") for c in kept) and f"{robot}/{task}/{BASE}" not in kept:
+                    raise ParameterError(f"parameter 'train_cells' keeps GAN cells of {robot}/{task} without its "
+                                         f"baseline: add '{robot}/{task}/{BASE}' (every reading of a task's "
+                                         f"table compares with it)")
         if self.seed + self.seeds - 1 > 2**32 - 1:
             raise ParameterError("parameters 'seed' + 'seeds' - 1 must stay below 2**32")
         # the samples: what the waypoints give after trimming (the arithmetic the simulation
@@ -131,13 +146,13 @@ class Params(StudyParams):
 PROFILES = {
     "ci": dict(mico_trajectories=2, mico_waypoints=6, mico_samples=240, fetch_trajectories=2, fetch_waypoints=4,
                fetch_samples=240, trim_s=2.0, data_unit=200, sizes=(1,), sigmas=(0.2,), main_sigma=0.2,
-               sigma_sweep=("*",), seeds=2, hidden=16, layers_ik=2, layers_id=2, epochs=3, batch_size=64,
+               sigma_sweep=("*",), train_cells=("*",), seeds=2, hidden=16, layers_ik=2, layers_id=2, epochs=3, batch_size=64,
                critic_steps=1, progress=False),
     # the whole grid, every cell with 3 seeds (the paper trained each cell once; 3 seeds give each
     # verdict its interval)
     "paper": dict(mico_trajectories=6, mico_waypoints=100, mico_samples=12_000, fetch_trajectories=2,
                   fetch_waypoints=600, fetch_samples=60_000, data_unit=10_000, sizes=(1, 2, 3, 4, 5, 6),
-                  sigmas=(0.0, 0.2, 0.4, 0.6), main_sigma=0.2, sigma_sweep=("*",), seeds=3, hidden=256,
+                  sigmas=(0.0, 0.2, 0.4, 0.6), main_sigma=0.2, sigma_sweep=("*",), train_cells=("*",), seeds=3, hidden=256,
                   layers_ik=3, layers_id=5, epochs=100, critic_steps=5, tune_evals=30),
 }
 

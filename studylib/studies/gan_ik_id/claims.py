@@ -7,10 +7,10 @@ from __future__ import annotations
 import numpy as np
 
 from ... import claims as C
-from .data import ROBOTS
+from .data import ROBOTS, TASKS
 from .models import BASE, GANS
 from .paper import PAPER_ANALYTICAL, paper_results
-from .tables import _methods, _sigmas, _sizes, _v, best_test, best_val, sigma_curve
+from .tables import _methods, _sigmas, _sizes, _v, best_test, best_val, has, missing_methods, sigma_curve
 
 # -- the quantities -------------------------------------------------------------------------------
 # The quantities of the claims. Each function reads a table of the shape of sweep_table (an
@@ -219,70 +219,141 @@ def _means(d: dict, fmt="{:.4g}") -> str:
     return ", ".join(f"{k} {fmt.format(float(np.mean(v)))}" for k, v in d.items() if v is not None)
 
 
+# the paper's largest data size, Da6: "the whole dataset" of section 4.3
+WHOLE = 6
+_ROBOT = {"mico": "MICO", "fetch": "Fetch"}
+_PAPER_PROFILE = "the paper profile trains every cell (figures/paper/05_gan_ik_id)"
+
+
+def _gaps(T, tasks, methods=None) -> str:
+    """What of ``tasks`` ((robot, task) pairs) this profile's table lacks: the methods not trained
+    on each ("" when every one of ``methods``, default all five, is there)."""
+    out = []
+    for robot, task in tasks:
+        miss = [m for m in missing_methods(T, robot, task) if methods is None or m in methods]
+        if miss:
+            what = "no cell" if not has(T, robot, task) else ", ".join(miss)
+            out.append(f"{_ROBOT[robot]} {task.upper()}: {what}")
+    return "; ".join(out)
+
+
+def _not_trained(claim_id: str, gaps: str):
+    return CLAIMS[claim_id].not_run(f"{gaps} (train_cells); {_PAPER_PROFILE}")
+
+
 def claims(T: dict, analytical: dict) -> list:
     """The verdicts of :data:`CLAIMS` on our table ``T`` (:func:`sweep_table`: one RMSE per seed
     in each cell, so every quantity is per seed and the engine gives its interval);
     ``analytical``: {robot: the CAD model's ID test RMSE} (deterministic: one test trajectory),
-    each a number or :func:`~studylib.studies.gan_ik_id.data.analytical_rmse`'s dict."""
+    each a number or :func:`~studylib.studies.gan_ik_id.data.analytical_rmse`'s dict.
+
+    A profile may train part of the grid (``train_cells``). A claim whose cells are not all there
+    is ``untestable`` (:meth:`~studylib.claims.Claim.not_run`), except where it is about every
+    member of a set, or the best of one, of the methods present: there a failure on the part
+    stands and anything else is untestable (:meth:`~studylib.claims.Claim.on_part`)."""
     analytical = {r: float(a["rmse"] if isinstance(a, dict) else a) for r, a in analytical.items()}
-    n = len(_v(next(iter(T["mico"]["ik"][BASE].values()))[1]))
+    first = next(cell for tasks in T.values() for methods in tasks.values() for cells in methods.values()
+                 for cell in cells.values())
+    n = len(_v(first[1]))
     seeds = f"{n} seed{'s' if n != 1 else ''}"
     out = []
+
+    def on_part(claim_id, verdict, gaps):
+        return CLAIMS[claim_id].on_part(verdict, gaps) if gaps else verdict
+
     for robot in ROBOTS:
-        unit = "N·m" if robot == "mico" else "N·m and N"
+        cid, unit = f"analytical_worst_{robot}", "N·m" if robot == "mico" else "N·m and N"
+        if not has(T, robot, "id"):
+            out.append(_not_trained(cid, _gaps(T, [(robot, "id")])))
+            continue
         r = analytical_ratios(T, robot, analytical[robot])
         bests = {m: best_test(T, robot, "id", [m]) for m in r}
-        out.append(CLAIMS[f"analytical_worst_{robot}"].evaluate(_seeded(r), note=(
+        out.append(on_part(cid, CLAIMS[cid].evaluate(_seeded(r), note=(
             f"Analytical model {analytical[robot]:.4g} {unit} (paper {PAPER_ANALYTICAL[robot]:g}); best test RMSE, "
-            f"mean over {seeds}: {_means(bests)}.")))
+            f"mean over {seeds}: {_means(bests)}.")), _gaps(T, [(robot, "id")])))
 
-    bests = smallest_size_bests(T)
-    s = _sizes(T, "mico", "ik")
-    out.append(CLAIMS["mico_ik_gans_beat_base_smallest"].evaluate(_seeded(bests), note=(
-        f"Best test RMSE (rad) at Da{s[0]}, mean over {seeds}: {_means(bests)}; GANs at σ "
-        + ", ".join(f"{m} {'/'.join(f'{x:g}' for x in sorted({k[1] for k in T['mico']['ik'].get(m, {})}))}"
-                    for m in GANS if T["mico"]["ik"].get(m)) + " (paper: GAN 0.39, Base 0.54).")))
+    mico_ik = [("mico", "ik")]
+    if not has(T, "mico", "ik"):
+        for cid in ("mico_ik_gans_beat_base_smallest", "mico_ik_advantage_shrinks", "mico_ik_all_similar_at_full"):
+            out.append(_not_trained(cid, _gaps(T, mico_ik)))
+    else:
+        bests = smallest_size_bests(T)
+        s = _sizes(T, "mico", "ik")
+        out.append(on_part("mico_ik_gans_beat_base_smallest", CLAIMS["mico_ik_gans_beat_base_smallest"].evaluate(
+            _seeded(bests), note=(
+                f"Best test RMSE (rad) at Da{s[0]}, mean over {seeds}: {_means(bests)}; GANs at σ "
+                + ", ".join(f"{m} {'/'.join(f'{x:g}' for x in sorted({k[1] for k in T['mico']['ik'].get(m, {})}))}"
+                            for m in GANS if T["mico"]["ik"].get(m)) + " (paper: GAN 0.39, Base 0.54).")),
+            _gaps(T, mico_ik)))
 
-    adv = advantage_shrinks(T)
-    a = {k: advantage(T, "mico", "ik", k) for k in (s[0], s[-1])}
-    note = ("(Base − GAN) / Base test RMSE, mean over " + seeds + ": "
-            + ", ".join(f"Da{k} {np.mean(v):+.3f}" for k, v in a.items() if v is not None)
-            + (" (paper Da1 +0.278, Da6 −0.062)." if len(s) > 1 else "; a single data size: no change to measure."))
-    out.append(CLAIMS["mico_ik_advantage_shrinks"].evaluate(_seeded(adv), note=note))
+        if _gaps(T, mico_ik, ("GAN", BASE)):
+            out.append(_not_trained("mico_ik_advantage_shrinks", _gaps(T, mico_ik, ("GAN", BASE))))
+        else:
+            adv = advantage_shrinks(T)
+            a = {k: advantage(T, "mico", "ik", k) for k in (s[0], s[-1])}
+            note = ("(Base − GAN) / Base test RMSE, mean over " + seeds + ": "
+                    + ", ".join(f"Da{k} {np.mean(v):+.3f}" for k, v in a.items() if v is not None)
+                    + (" (paper Da1 +0.278, Da6 −0.062)." if len(s) > 1 else "; a single data size: no change to measure."))
+            out.append(CLAIMS["mico_ik_advantage_shrinks"].evaluate(_seeded(adv), note=note))
 
-    bests = {m: best_test(T, "mico", "ik", [m], s[-1]) for m in _methods(T, "mico", "ik")}
-    out.append(CLAIMS["mico_ik_all_similar_at_full"].evaluate(_seeded(spread_at_largest(T)), note=(
-        f"Values: the spread per seed. Best test RMSE (rad) at Da{s[-1]}, mean over {seeds}: {_means(bests)} "
-        f"(paper at Da6: 0.16 to 0.18).")))
+        if s[-1] < WHOLE:
+            out.append(CLAIMS["mico_ik_all_similar_at_full"].not_run(
+                f"its largest data size is Da{s[-1]}, and the claim is about the whole data set, Da{WHOLE}; "
+                f"{_PAPER_PROFILE}"))
+        else:
+            bests = {m: best_test(T, "mico", "ik", [m], s[-1]) for m in _methods(T, "mico", "ik")}
+            # the spread of the methods' bests only grows with methods added: a failure on part stands
+            out.append(on_part("mico_ik_all_similar_at_full", CLAIMS["mico_ik_all_similar_at_full"].evaluate(
+                _seeded(spread_at_largest(T)), note=(
+                    f"Values: the spread per seed. Best test RMSE (rad) at Da{s[-1]}, mean over {seeds}: "
+                    f"{_means(bests)} (paper at Da6: 0.16 to 0.18).")), _gaps(T, mico_ik)))
 
-    s_id = _sizes(T, "mico", "id")
-    out.append(CLAIMS["mico_id_base_ahead"].evaluate(_seeded(base_leads(T)), note=(
-        f"Base / best GAN test RMSE (N·m) by size, means over {seeds}: "
-        + ", ".join(f"Da{k} {np.mean(best_test(T, 'mico', 'id', [BASE], k)):.4g} / "
-                    f"{np.mean(best_test(T, 'mico', 'id', GANS, k)):.4g}" for k in s_id)
-        + " (paper Da6: 0.14 / 0.22).")))
+    if not has(T, "mico", "id") or BASE in missing_methods(T, "mico", "id"):
+        out.append(_not_trained("mico_id_base_ahead", _gaps(T, [("mico", "id")])))
+    else:
+        s_id = _sizes(T, "mico", "id")
+        out.append(on_part("mico_id_base_ahead", CLAIMS["mico_id_base_ahead"].evaluate(_seeded(base_leads(T)), note=(
+            f"Base / best GAN test RMSE (N·m) by size, means over {seeds}: "
+            + ", ".join(f"Da{k} {np.mean(best_test(T, 'mico', 'id', [BASE], k)):.4g} / "
+                        f"{np.mean(best_test(T, 'mico', 'id', GANS, k)):.4g}" for k in s_id)
+            + " (paper Da6: 0.14 / 0.22).")), _gaps(T, [("mico", "id")])))
 
-    g, b = best_test(T, "fetch", "ik", GANS), best_test(T, "fetch", "ik", [BASE])
-    out.append(CLAIMS["fetch_ik_similar"].evaluate(_seeded(gan_vs_base(T)), note=(
-        f"Best test RMSE (rad and m, pooled), mean over {seeds}: GANs {np.mean(g):.4g}, Base {np.mean(b):.4g} "
-        f"(paper 0.91, 0.89).")))
+    # the best GAN against the baseline, a fraction of the grid's cells, of its groups: a part of
+    # the set can move these either way, so they need every cell they read
+    if _gaps(T, [("fetch", "ik")]):
+        out.append(_not_trained("fetch_ik_similar", _gaps(T, [("fetch", "ik")])))
+    else:
+        g, b = best_test(T, "fetch", "ik", GANS), best_test(T, "fetch", "ik", [BASE])
+        out.append(CLAIMS["fetch_ik_similar"].evaluate(_seeded(gan_vs_base(T)), note=(
+            f"Best test RMSE (rad and m, pooled), mean over {seeds}: GANs {np.mean(g):.4g}, Base {np.mean(b):.4g} "
+            f"(paper 0.91, 0.89).")))
 
-    runs = gan_runs_ahead(T)
-    n_cells = sum(len(T["fetch"]["id"].get(m, {})) for m in GANS)
-    out.append(CLAIMS["fetch_id_most_gan_runs_ahead"].evaluate(_seeded(runs), note=(
-        f"Values: the fraction of the {n_cells} GAN cells ahead, per seed. Best test RMSE, mean over {seeds}: "
-        f"GANs {np.mean(best_test(T, 'fetch', 'id', GANS)):.4g}, Base {np.mean(best_test(T, 'fetch', 'id', [BASE])):.4g}"
-        f" (paper 12.67, 12.92; its own table has 61 of 96 GAN cells ahead, which is 'most', not 'almost all').")))
+    if _gaps(T, [("fetch", "id")]):
+        out.append(_not_trained("fetch_id_most_gan_runs_ahead", _gaps(T, [("fetch", "id")])))
+    else:
+        runs = gan_runs_ahead(T)
+        n_cells = sum(len(T["fetch"]["id"].get(m, {})) for m in GANS)
+        out.append(CLAIMS["fetch_id_most_gan_runs_ahead"].evaluate(_seeded(runs), note=(
+            f"Values: the fraction of the {n_cells} GAN cells ahead, per seed. Best test RMSE, mean over {seeds}: "
+            f"GANs {np.mean(best_test(T, 'fetch', 'id', GANS)):.4g}, Base {np.mean(best_test(T, 'fetch', 'id', [BASE])):.4g}"
+            f" (paper 12.67, 12.92; its own table has 61 of 96 GAN cells ahead, which is 'most', not 'almost all').")))
 
-    n_groups = sum(len(_sizes(T, r, t)) for r in T for t in T[r])
-    out.append(CLAIMS["hidden_overfitting"].evaluate(_seeded(hidden_overfitting(T)), note=(
-        f"Values: the fraction of the {n_groups} groups, per seed.")))
+    every_task = [(r, t) for r in ROBOTS for t in TASKS]
+    if _gaps(T, every_task):
+        out.append(_not_trained("hidden_overfitting", _gaps(T, every_task)))
+        out.append(_not_trained("error_falls_with_size", _gaps(T, every_task)))
+    else:
+        n_groups = sum(len(_sizes(T, r, t)) for r in T for t in T[r])
+        out.append(CLAIMS["hidden_overfitting"].evaluate(_seeded(hidden_overfitting(T)), note=(
+            f"Values: the fraction of the {n_groups} groups, per seed.")))
+        falls = error_falls(T)
+        out.append(CLAIMS["error_falls_with_size"].evaluate(_seeded(falls), note=(
+            "Values: the fraction, per seed, of (robot, task, method). The paper's Tables 4/5 have it for 18 of 20."
+            if falls is not None else "This profile's grid has a single data size.")))
 
-    falls = error_falls(T)
-    out.append(CLAIMS["error_falls_with_size"].evaluate(_seeded(falls), note=(
-        "Values: the fraction, per seed, of (robot, task, method). The paper's Tables 4/5 have it for 18 of 20."
-        if falls is not None else "This profile's grid has a single data size.")))
-
+    if not has(T, "fetch", "id"):
+        out.append(_not_trained("intermediate_sigma_fetch_id", _gaps(T, [("fetch", "id")])))
+        return out
     values, info = sigma_choice(T)
     if values:
         note = (f"Interior σ {info['interior']:g} of the grid {', '.join(f'{x:g}' for x in info['sigmas'])}; GANs run "

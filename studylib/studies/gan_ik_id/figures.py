@@ -10,10 +10,19 @@ from ...dataset import Dataset
 from ...params import StudyParams
 from .data import ROBOTS, TASKS
 from .models import BASE, GANS
-from .tables import _sizes, _v, sigma_curve
+from .tables import _sizes, _v, has, sigma_curve
 
 COLOURS = {"BiGAN": "C0", "DualGAN": "C1", "GAN": "C2", "LSGAN": "C3", "Base": "k"}
 UNITS = {("mico", "ik"): "rad", ("mico", "id"): "N·m", ("fetch", "ik"): "rad, m", ("fetch", "id"): "N·m, N"}
+
+
+def _not_trained(ax, robot, task):
+    """The panel of a robot/task this profile trains no cell of (``train_cells``)."""
+    ax.text(0.5, 0.5, "not trained in this profile\n(the paper profile trains every task)", ha="center",
+            va="center", transform=ax.transAxes, fontsize=8, color="0.4")
+    ax.set_title(f"{robot.upper()} {task.upper()}")
+    ax.set_xticks([])
+    ax.set_yticks([])
 
 
 def plot_rmse_vs_size(T: dict, P: StudyParams, analytical: dict | None = None):
@@ -24,6 +33,9 @@ def plot_rmse_vs_size(T: dict, P: StudyParams, analytical: dict | None = None):
     for r, robot in enumerate(ROBOTS):
         for c, task in enumerate(TASKS):
             ax = axes[r, c]
+            if not has(T, robot, task):
+                _not_trained(ax, robot, task)
+                continue
             sizes = _sizes(T, robot, task)
             for m in (*GANS, BASE):
                 cells = T[robot][task].get(m, {})
@@ -60,6 +72,9 @@ def plot_rmse_vs_sigma(T: dict):
     method ran at one σ); the baseline's as a line."""
     fig, axes = plt.subplots(1, 4, figsize=(13, 3.2))
     for ax, (robot, task) in zip(axes, [(r, t) for r in ROBOTS for t in TASKS]):
+        if not has(T, robot, task):
+            _not_trained(ax, robot, task)
+            continue
         for m in GANS:
             curve = sigma_curve(T, robot, task, m)
             if curve:
@@ -69,7 +84,7 @@ def plot_rmse_vs_sigma(T: dict):
         ax.set_title(f"{robot.upper()} {task.upper()}")
         ax.set_xlabel("generator σ (standardised)")
         ax.set_ylabel(f"test RMSE ({UNITS[(robot, task)]})")
-    axes[0].legend(fontsize=7)
+    next(ax for ax in axes if ax.get_legend_handles_labels()[0]).legend(fontsize=7)  # the first trained task's
     fig.tight_layout()
     return fig
 

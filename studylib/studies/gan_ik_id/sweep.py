@@ -37,16 +37,21 @@ def cell_sigmas(P: StudyParams, robot: str, task: str, method: str) -> tuple:
     return (float(P.main_sigma),)
 
 
+def trains(P: StudyParams, robot: str, task: str, method: str) -> bool:
+    """Whether this profile's grid trains ``method`` on ``robot``/``task`` (``train_cells``)."""
+    return any(fnmatch.fnmatchcase(f"{robot}/{task}/{method}", pat) for pat in P.train_cells)
+
+
 def grid(P: StudyParams, robots=ROBOTS, tasks=TASKS, methods=None) -> list[dict]:
-    """Every cell of the sweep: robot × task × method × size × σ (:func:`cell_sigmas`; the
-    baseline once per size, σ None) × seed (:func:`sweep_seeds`). Larger sizes first, so the
-    long cells start early."""
+    """Every cell of the sweep: robot × task × method (those ``train_cells`` names) × size × σ
+    (:func:`cell_sigmas`; the baseline once per size, σ None) × seed (:func:`sweep_seeds`).
+    Larger sizes first, so the long cells start early."""
     methods = tuple(METHODS) if methods is None else tuple(methods)
     cells = []
     for size in sorted(P.sizes, reverse=True):
         for robot in robots:
             for task in tasks:
-                for m in methods:
+                for m in (m for m in methods if trains(P, robot, task, m)):
                     for sigma in cell_sigmas(P, robot, task, m):
                         for seed in sweep_seeds(P):
                             cells.append(dict(robot=robot, task=task, method=m, size=int(size),

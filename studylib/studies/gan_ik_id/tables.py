@@ -52,6 +52,17 @@ def _v(x) -> np.ndarray:
     return np.atleast_1d(np.asarray(x, dtype=float))
 
 
+def has(T, robot, task) -> bool:
+    """Whether the table holds any cell of ``robot``/``task`` (a profile may train a subset: ``train_cells``)."""
+    return bool(T.get(robot, {}).get(task))
+
+
+def missing_methods(T, robot, task) -> list:
+    """The methods (of :data:`~studylib.studies.gan_ik_id.models.METHODS`' order: GANs, then Base)
+    with no cell of ``robot``/``task`` in the table."""
+    return [m for m in (*GANS, BASE) if not T.get(robot, {}).get(task, {}).get(m)]
+
+
 def _sizes(T, robot, task) -> list:
     return sorted({k[0] for k in T[robot][task][BASE]})
 
@@ -111,6 +122,9 @@ def table_rows(T: dict, robot: str, paper: dict | None = None):
     header = ["task", "Da-Dev"] + [f"{m} {part}" for m in (*GANS, BASE) for part in ("val", "test")]
     rows = []
     for task in TASKS:
+        if not has(T, robot, task):
+            rows.append([task.upper(), "not trained in this profile"] + [""] * (len(header) - 2))
+            continue
         ours, theirs = T[robot][task], paper[robot][task]
         for size in _sizes(T, robot, task):
             sigmas = _sigmas(T, robot, task)
@@ -136,7 +150,8 @@ def table_rows(T: dict, robot: str, paper: dict | None = None):
 def analytical_rows(analytical: dict, T: dict):
     rows = []
     for robot in ROBOTS:
-        best = {m: best_test(T, robot, "id", [m]) for m in (*GANS, BASE)}  # per seed; _fmt shows the mean
+        best = {m: best_test(T, robot, "id", [m]) if has(T, robot, "id") else None
+                for m in (*GANS, BASE)}  # per seed; _fmt shows the mean ("" where not trained)
         rows.append([robot.upper(), round(analytical[robot]["rmse"], 4), PAPER_ANALYTICAL[robot]]
                     + [_fmt(best[m]) for m in (*GANS, BASE)])
     return (["robot", "analytical (ours)", "analytical (paper)"] + [f"best {m}" for m in (*GANS, BASE)]), rows
