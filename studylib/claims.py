@@ -245,11 +245,16 @@ class Claim:
         if verdict.verdict == "fails":
             return Verdict(self, "fails", verdict.ours, verdict.interval,
                            f"{verdict.reason} It fails on part of the set, so it fails on the whole set: "
-                           f"the part that is not run ({missing}) cannot change that.", verdict.note)
+                           f"the rest of the set ({missing}), not run in this profile, cannot change that.",
+                           verdict.note)
+        if verdict.verdict == "untestable":
+            return Verdict(self, "untestable", verdict.ours, None,
+                           f"{verdict.reason} The rest of the set ({missing}) is not run in this profile.",
+                           verdict.note)
         return Verdict(self, "untestable", verdict.ours, None,
                        f"Untestable: on the part this profile runs it would be {verdict.verdict} "
-                       f"({verdict.reason.rstrip('.')}), but {missing} is not run in this profile "
-                       f"and could change it.", verdict.note)
+                       f"({verdict.reason.rstrip('.')}), but the rest of the set ({missing}) is not run "
+                       f"in this profile and could change it.", verdict.note)
 
 
 def _level_of_bound(q: Quantity, op: str, bound: float, direction: float | None) -> tuple[str, str]:

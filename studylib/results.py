@@ -58,6 +58,12 @@ def budget_side(samples, epochs, batch_size, cells, seeds, stopping: str = "epoc
             "stopping": stopping}
 
 
+def budget_dropped() -> dict:
+    """The ``profile`` side of an experiment this profile does not train: 0 cells, every other
+    number ``None`` (:func:`budget_entry` then gives ratio ``None``)."""
+    return budget_side(None, None, None, 0, None)
+
+
 def budget_entry(experiment: str, paper: dict, profile: dict) -> dict:
     """One row of a study's training budget: ``paper`` and ``profile`` each give ``samples``
     (training samples a cell sees), ``epochs``, ``updates`` (gradient updates a cell makes; for an

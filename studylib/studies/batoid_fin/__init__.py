@@ -72,7 +72,7 @@ class Params(StudyParams):
                                  f"n_experiments = {self.n_experiments}, got {self.split}")
         for name in ("sweep_mlp", "sweep_lstm"):
             v = getattr(self, name)
-            if list(v) != sorted(set(v)) or (name == "sweep_mlp" or v) and len(v) < 2:
+            if list(v) != sorted(set(v)) or len(v) == 1:  # sweep_mlp's bound already asks for two or more
                 raise ParameterError(f"parameter {name!r} must be at least two increasing layer counts"
                                      f"{'' if name == 'sweep_mlp' else ', or empty (no LSTM sweep)'}, got {v}")
         # what the generated data cannot give, refused before any compute (the study's own arithmetic)

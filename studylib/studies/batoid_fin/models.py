@@ -19,7 +19,7 @@ from ...cache import Cache, array_digest, code_digest
 from ...dataset import Episodes, Windows
 from ...learners import LSTMRegressor, MLPRegressor
 from ...params import StudyParams
-from ...results import budget_side
+from ...results import budget_dropped, budget_side
 from ...trainer import TrainConfig
 from .data import NAME, Split, lowpass, remeasured, scaled_splits
 
@@ -173,7 +173,7 @@ def training_budget(P: StudyParams) -> list[dict]:
         ("MLP on the unfiltered data (§IV.A's 15 %)", paper(1), here(P.epochs, 1, n)),
         ("MLP layer sweep (Fig. 4; depths not listed)", paper(None), here(P.sweep_epochs, len(P.sweep_mlp), k)),
         ("LSTM layer sweep (Fig. 4; depths not listed)", paper(None),
-         here(P.sweep_epochs, len(P.sweep_lstm), k) if P.sweep_lstm else budget_side(None, None, None, 0, None)),
+         here(P.sweep_epochs, len(P.sweep_lstm), k) if P.sweep_lstm else budget_dropped()),
     ]
     if P.calibration_ends:
         rows.append(("MLP on the other Nano17 calibrations (sensitivity run, beyond the paper)",

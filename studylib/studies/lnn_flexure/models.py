@@ -17,7 +17,7 @@ from ...identification import svd_identify
 from ...learners import MLPRegressor
 from ...learners.delan import DeLaNRegressor
 from ...params import StudyParams
-from ...results import budget_side
+from ...results import budget_dropped, budget_side
 from ...seeds import child_stream
 from ...trainer import TrainConfig, set_seed
 from .data import NAME, Data, Subset, features, inner_mask, mae, split_subset, subsample, xy_of
@@ -360,7 +360,7 @@ def training_budget(P: StudyParams) -> list[dict]:
     fnn_p = lambda n, cells: budget_side(train_part(n, PAPER_TRAIN_FRACTION), PAPER_FNN["epochs"], PAPER_BATCH,
                                          cells, PAPER_FNN["seeds"])
     here = lambda n, epochs, cells, seeds: budget_side(train_part(n, ours), sum(epochs), P.batch_size, cells, seeds)
-    dropped = budget_side(None, None, None, 0, None)  # a study this profile does not train
+    dropped = budget_dropped()  # a study this profile does not train
     lnn_here = lambda study, n, epochs, cells, seeds: (here(n, epochs, cells, seeds) if study in P.lnn_studies
                                                        else dropped)
     n_sizes, n_fnn_sizes = len(P.size_layers) * len(P.size_neurons), len(P.fnn_size_layers) * len(P.fnn_size_neurons)
