@@ -41,6 +41,14 @@ from . import progress
 
 ENV_SCHEDULER = "STUDYLIB_SCHEDULER"
 ENV_JOBS = "STUDYLIB_JOBS"
+# Dask's nanny starts every worker with MALLOC_TRIM_THRESHOLD_=65536 (its config key
+# distributed.nanny.pre-spawn-environ), so that glibc hands freed memory back to the system at once.
+# Training frees and reallocates its activation buffers at every mini-batch, and each batch then
+# pays page faults for memory it had a moment before: on this machine a DeLaN epoch ran 3.9x
+# slower, an LSTM update 2.4x and a BiGAN epoch 3.3x (benchmarks/results/malloc_trim.md). The
+# clusters started here keep glibc's default (its own dynamic threshold), and a process that
+# inherited Dask's value does not pass it on (:func:`glibc_trim_default`).
+MALLOC_TRIM = "MALLOC_TRIM_THRESHOLD_"
 ONE_THREAD = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
 CONNECT_TIMEOUT_S = 10
 
@@ -145,6 +153,29 @@ class Executor:
 
 
 @contextlib.contextmanager
+def glibc_trim_default() -> Iterator[None]:
+    """For the block: Dask's nannies set no ``MALLOC_TRIM_THRESHOLD_`` for the workers they start,
+    and if this process inherited Dask's value (it runs on such a worker, e.g. a notebook
+    task), the variable is removed from its environment, so that the processes it starts (a
+    notebook's kernel, a cluster's workers) keep glibc's default. A value that differs from
+    Dask's (the user's own) is left alone. The environment is restored afterwards."""
+    import dask
+    import distributed  # noqa: F401  (its import loads the nanny's configuration read below)
+
+    key = f"distributed.nanny.pre-spawn-environ.{MALLOC_TRIM}"
+    dasks, inherited = dask.config.get(key, None), os.environ.get(MALLOC_TRIM)
+    drop = dasks is not None and inherited == str(dasks)
+    if drop:
+        del os.environ[MALLOC_TRIM]
+    try:
+        with dask.config.set({key: None}):
+            yield
+    finally:
+        if drop:
+            os.environ[MALLOC_TRIM] = inherited
+
+
+@contextlib.contextmanager
 def executor(jobs: int | None = None, scheduler: str | None = None,
              connect_timeout: float | None = None) -> Iterator[Executor]:
     """An :class:`Executor` for the duration of the block (a local cluster is stopped after).
@@ -168,6 +199,7 @@ def executor(jobs: int | None = None, scheduler: str | None = None,
 
     with contextlib.ExitStack() as stack:
         if scheduler is None:
+            stack.enter_context(glibc_trim_default())  # entered first: it outlives the cluster
             with warnings.catch_warnings():  # its HTTP port taken by another cluster: it moves on
                 warnings.filterwarnings("ignore", message="Port .* is already in use")
                 cluster = stack.enter_context(LocalCluster(
@@ -227,5 +259,5 @@ def _call(fn, item, sink, on_worker: bool = True):
         _task.sink, _task.on_worker = previous
 
 
-__all__ = ["ENV_JOBS", "ENV_SCHEDULER", "Executor", "SchedulerUnreachable", "default_jobs", "executor",
-           "long_running", "map", "report"]
+__all__ = ["ENV_JOBS", "ENV_SCHEDULER", "MALLOC_TRIM", "Executor", "SchedulerUnreachable", "default_jobs", "executor",
+           "glibc_trim_default", "long_running", "map", "report"]

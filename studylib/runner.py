@@ -410,7 +410,7 @@ def _run_notebook(job: Job) -> Outcome:
     _use_kernel_dir()
     executed = job.staging / f"{job.study}.ipynb"
     t0 = time.perf_counter()
-    with _logging_to(job.staging / "run.log"), _environ(job.env):
+    with _logging_to(job.staging / "run.log"), _environ(job.env), parallel.glibc_trim_default():
         if job.attempt > 1:
             logging.getLogger("papermill").info(
                 f"Run {job.attempt} of this notebook's task: Dask started it again after losing the worker "

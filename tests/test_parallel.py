@@ -77,6 +77,32 @@ def test_local_cluster_of_single_threaded_workers_keeps_the_order(monkeypatch):
     assert {omp for _, _, omp in where} == {"1"}, "workers run numerical libraries on one thread"
 
 
+def _trim(_):
+    return os.environ.get(parallel.MALLOC_TRIM)
+
+
+def test_local_workers_keep_glibcs_memory_trimming_and_a_dask_value_is_not_passed_on(monkeypatch):
+    """Dask's nanny would start each worker with MALLOC_TRIM_THRESHOLD_=65536, which makes a training
+    epoch several times slower (benchmarks/results/malloc_trim.md): our workers run without it,
+    also when this process inherited it from a Dask worker (a notebook task); a user's own value
+    is kept."""
+    import dask
+    import distributed  # noqa: F401  (loads the nanny's configuration)
+
+    dasks = dask.config.get(f"distributed.nanny.pre-spawn-environ.{parallel.MALLOC_TRIM}")
+    assert dasks is not None, "Dask no longer sets the variable: this test and the guard can go"
+    monkeypatch.delenv(parallel.ENV_SCHEDULER, raising=False)
+    for inherited, seen in ((None, None), (str(dasks), None), ("1048576", "1048576")):
+        if inherited is None:
+            monkeypatch.delenv(parallel.MALLOC_TRIM, raising=False)
+        else:
+            monkeypatch.setenv(parallel.MALLOC_TRIM, inherited)
+        with parallel.executor(jobs=2) as ex:
+            assert set(ex.map(_trim, range(2))) == {seen}, inherited
+        assert os.environ.get(parallel.MALLOC_TRIM) == inherited  # restored after the cluster
+        assert dask.config.get(f"distributed.nanny.pre-spawn-environ.{parallel.MALLOC_TRIM}") == dasks
+
+
 def test_a_task_error_is_raised(monkeypatch):
     monkeypatch.delenv(parallel.ENV_SCHEDULER, raising=False)
     with pytest.raises(ValueError, match="three is not allowed"):
