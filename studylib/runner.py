@@ -41,6 +41,7 @@ import re
 import shutil
 import sys
 import tempfile
+import threading
 import time
 import uuid
 from dataclasses import dataclass, field
@@ -279,9 +280,28 @@ def _papermill_path(path) -> str:
     return str(path).replace("{", "{{").replace("}", "}}")
 
 
+_RUNNING: set = set()  # the threads of this process that are running a notebook into a run.log
+
+
 class _RunLog(logging.FileHandler):
     """The notebook's log (papermill's, with the cells' output) in run.log; each finished cell
-    also moves the batch's live line."""
+    also moves the batch's live line.
+
+    Two notebooks that one process runs at once (two notebook tasks on one worker) log through the
+    one papermill logger, so each run.log keeps the lines of its own thread and drops those of a
+    thread that runs another notebook (lines from any other thread go to every open run.log)."""
+
+    def __init__(self, path, **kwargs):
+        super().__init__(path, **kwargs)
+        self.thread = threading.get_ident()
+        _RUNNING.add(self.thread)
+
+    def filter(self, record):
+        return (record.thread == self.thread or record.thread not in _RUNNING) and super().filter(record)
+
+    def close(self):
+        _RUNNING.discard(self.thread)
+        super().close()
 
     def emit(self, record):
         super().emit(record)
