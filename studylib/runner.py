@@ -310,22 +310,34 @@ class _RunLog(logging.FileHandler):
             parallel.report(cell=int(m.group(1)))
 
 
+_LOG_LOCK = threading.Lock()
+_LOGGER_STATE: list = []  # papermill's logger's (level, propagate) from before the first open run.log
+
+
 @contextlib.contextmanager
 def _logging_to(path: Path):
+    """papermill's log into ``path`` for the block (:class:`_RunLog`). The logger is set to INFO and
+    kept off the terminal while any run.log is open, and set back when the last one closes: a
+    notebook that ends first must not cut the log of one still running beside it."""
     log = logging.getLogger("papermill")
-    handler = _RunLog(path, encoding="utf-8")
-    handler.setFormatter(logging.Formatter("%(message)s"))
-    saved = log.level, log.propagate
-    log.addHandler(handler)
-    log.setLevel(logging.INFO)
-    log.propagate = False  # nothing on the terminal: parallel runs would interleave
+    with _LOG_LOCK:
+        if not _RUNNING:
+            _LOGGER_STATE[:] = [(log.level, log.propagate)]
+        handler = _RunLog(path, encoding="utf-8")
+        handler.setFormatter(logging.Formatter("%(message)s"))
+        log.addHandler(handler)
+        log.setLevel(logging.INFO)
+        log.propagate = False  # nothing on the terminal: parallel runs would interleave
     try:
         yield
     finally:
-        log.removeHandler(handler)
-        handler.close()
-        log.setLevel(saved[0])
-        log.propagate = saved[1]
+        with _LOG_LOCK:
+            log.removeHandler(handler)
+            handler.close()
+            if not _RUNNING and _LOGGER_STATE:
+                level, propagate = _LOGGER_STATE.pop()
+                log.setLevel(level)
+                log.propagate = propagate
 
 
 @contextlib.contextmanager

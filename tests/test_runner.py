@@ -239,21 +239,27 @@ def test_an_unfinished_task_settles_its_latest_run(tmp_path):
     assert runner._runs(job) == [] and not any(job.staging.parent.glob("toy-abcd1234*"))
 
 
-def test_two_notebooks_run_at_once_by_one_process_keep_their_own_run_logs(tmp_path):
+def test_two_notebooks_run_at_once_by_one_process_keep_their_own_run_logs(tmp_path, monkeypatch):
     """Two notebook tasks on one worker log through papermill's one logger: each run.log holds
     its own thread's lines only (before, 02's run.log of a default batch held 05's cells too)."""
     import logging
     import threading
 
     log = logging.getLogger("papermill")
-    both_open, first_logged = threading.Barrier(2), threading.Barrier(2)
+    monkeypatch.setattr(log, "level", logging.WARNING)  # as a caller may have it: INFO only while logging
+    monkeypatch.setattr(log, "propagate", True)
+    both_open, first_logged, a_closed = threading.Barrier(2), threading.Barrier(2), threading.Event()
 
     def notebook(name):
         with runner._logging_to(tmp_path / f"{name}.log"):
             both_open.wait()
             log.info(f"{name} cell 1")
             first_logged.wait()  # the two notebooks' lines interleave
+            if name == "b":
+                a_closed.wait(timeout=30)  # a notebook that ends first leaves the other's log whole
             log.info(f"{name} cell 2")
+        if name == "a":
+            a_closed.set()
 
     threads = [threading.Thread(target=notebook, args=(n,)) for n in ("a", "b")]
     for t in threads:
@@ -262,7 +268,8 @@ def test_two_notebooks_run_at_once_by_one_process_keep_their_own_run_logs(tmp_pa
         t.join(timeout=30)
     for name in ("a", "b"):
         assert (tmp_path / f"{name}.log").read_text().splitlines() == [f"{name} cell 1", f"{name} cell 2"]
-    assert not runner._RUNNING  # every run.log closed
+    assert not runner._RUNNING  # every run.log closed, and the logger as it was
+    assert (log.level, log.propagate) == (logging.WARNING, True)
     # a line from a thread that runs no notebook (papermill's own helper threads) is kept
     with runner._logging_to(tmp_path / "c.log"):
         helper = threading.Thread(target=log.info, args=("from a helper thread",))
