@@ -24,9 +24,7 @@ minimum is kept. Batches: 32 (Keras' default, the paper gives none), 64 and 128 
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import os
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -35,6 +33,9 @@ import torch
 import torch.nn.functional as F
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from provenance import commit_and_time  # noqa: E402
 sys.path.insert(0, str(ROOT))
 
 from studylib.learners.mlp import SeedBatchedMLP, build_mlp  # noqa: E402
@@ -145,9 +146,7 @@ def main():
                                             (time.perf_counter() - t) / a.steps)
             print(name, bs, f"one by one {best[name, bs, False] * 1e3:.1f} ms, "
                   f"batched {best[name, bs, True] * 1e3:.1f} ms", flush=True)
-    commit = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=ROOT, capture_output=True,
-                            text=True).stdout.strip()
-    when = dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    commit, when = commit_and_time()
     lines = [
         "# Study 05's GAN cells batched into one module, against one after another (issues 15, 17)", "",
         f"`.venv/bin/python benchmarks/bench_gan_batching.py --cells {a.cells}` on {when}, commit `{commit}`, "

@@ -27,10 +27,8 @@ The counts, all from the paper profile's parameters:
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import itertools
 import os
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -39,6 +37,9 @@ import numpy as np
 import torch
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from provenance import commit_and_time  # noqa: E402
 sys.path.insert(0, str(ROOT))
 
 from studylib import studies  # noqa: E402
@@ -94,9 +95,7 @@ def main():
     search = {task: P.tune_evals * table3_factor(P, task) * P.epochs * max(P.sizes)
               * sum(cost[r, task, m] for r in gi.ROBOTS for m in gi.METHODS) for task in gi.TASKS}
     h = 3600.0
-    commit = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=ROOT, capture_output=True,
-                            text=True).stdout.strip()
-    when = dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    commit, when = commit_and_time()
     lines = [
         "# What study 05's paper profile costs here: the grid and the search (issue 17)", "",
         f"`.venv/bin/python benchmarks/bench_gan_grid.py --repeats {a.repeats}` on {when}, commit `{commit}`, "

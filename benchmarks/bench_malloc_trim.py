@@ -20,7 +20,6 @@ one thread, as on our workers.
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import json
 import os
 import subprocess
@@ -28,6 +27,9 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from provenance import commit_and_time  # noqa: E402
 DASK_VALUE = "65536"
 
 WORKLOAD = r'''
@@ -95,9 +97,7 @@ def main():
                 if (which, trim) not in best or r["s"] < best[which, trim]["s"]:
                     best[which, trim] = r
         print(which, {str(k[1]): v for k, v in best.items() if k[0] == which}, flush=True)
-    commit = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=ROOT, capture_output=True,
-                            text=True).stdout.strip()
-    when = dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    commit, when = commit_and_time()
     lines = ["# Dask's MALLOC_TRIM_THRESHOLD_ and the studies' training", "",
              f"`.venv/bin/python benchmarks/bench_malloc_trim.py --repeats {a.repeats}` on {when}, commit "
              f"`{commit}`; load average {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end (2 cores). "
