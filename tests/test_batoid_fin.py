@@ -9,6 +9,7 @@ from studylib import metrics, parallel, studies
 from studylib.params import ParameterError
 from studylib.seeds import child_seed, child_stream
 from studylib.studies import batoid_fin as bf
+from studylib.studies.batoid_fin.claims import LSTM_CLAIMS
 
 
 @pytest.fixture
@@ -104,8 +105,11 @@ def test_every_parameter_is_validated():
 
     base = {f.name for f in fields(StudyParams)}
     own = [f for f in fields(bf.Params) if f.name not in base]
-    assert len(own) == 23
-    assert [f.name for f in own if "bounds" not in f.metadata and "choices" not in f.metadata] == []
+    assert len(own) == 24
+    # a bool (train_lstm) has nothing to bound: its type is checked on construction
+    assert [f.name for f in own if "bounds" not in f.metadata and "choices" not in f.metadata] == ["train_lstm"]
+    with pytest.raises(ParameterError, match="train_lstm"):
+        studies.resolve(bf.STUDY, "ci").replace(train_lstm="no")
 
 
 def test_the_calibration_parameters_take_only_nano17_calibrations(P):
@@ -187,6 +191,30 @@ def test_jobs_put_the_lstm_seeds_first_and_batch_the_mlp_seeds(P):
     assert all(j.seeds == (0, 1, 2) for j in mlps if j.role != "sweep")
     assert all(j.seeds == (0, 1) and j.epochs == P.sweep_epochs for j in mlps if j.role == "sweep")
     assert {j.data for j in J if j.role == "mlp_raw"} == {"raw"}
+
+
+def test_without_the_lstm_no_lstm_job_runs_its_budget_row_is_dropped_and_its_claims_are_untestable(P):
+    """``train_lstm`` off (the default profile): no compared LSTM is trained, the budget says it is
+    dropped, the accuracy table says so, and exactly the four claims that read it are untestable
+    while the others are scored as with it."""
+    Q = P.replace(train_lstm=False)
+    assert [j for j in bf.jobs(Q) if j.role == "lstm"] == [] and len([j for j in bf.jobs(P) if j.role == "lstm"]) == 2
+    row = next(r for r in bf.training_budget(Q) if r["experiment"].startswith("LSTM, "))
+    assert row["profile"]["cells"] == 0 and row["profile"]["updates"] is None
+    res = _res()
+    with_lstm = _verdicts(res)
+    res["lstm"] = None
+    vs = {v.id: v for v in bf.claims(res)}
+    assert list(vs) == [c.id for c in bf.CLAIMS]
+    assert {k for k, v in vs.items() if v.verdict != with_lstm[k]} <= set(LSTM_CLAIMS)
+    for cid in LSTM_CLAIMS:
+        assert vs[cid].verdict == "untestable" and "train_lstm is off" in vs[cid].reason, cid
+    assert with_lstm["mlp_ahead_of_lstm"] == "holds" and vs["mlp_accuracy"].verdict == with_lstm["mlp_accuracy"]
+    header, rows = bf.accuracy_rows({**res, "mlp_raw": res["mlp"] | {"n_parameters": 1, "train_acc": [1.0] * 3,
+                                                                    "val_acc": [1.0] * 3},
+                                     "mlp": res["mlp"] | {"n_parameters": 1, "train_acc": [1.0] * 3,
+                                                          "val_acc": [1.0] * 3}})
+    assert len(rows[1]) == len(header) and "not trained" in rows[1][1]
 
 
 def test_a_sweep_cell_identical_to_a_compared_model_is_trained_once(P, tmp_path, monkeypatch):

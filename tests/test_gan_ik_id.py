@@ -119,7 +119,7 @@ def test_the_sample_arithmetic_is_the_simulations():
 def test_default_trains_paper_cells_with_three_seeds_on_the_subset_it_names():
     """Issue 15: every cell the default keeps is a paper cell (the paper's Da1 samples, units,
     layers, epochs and critic steps: budget ratio 1); breadth is cut by ``train_cells``, chosen by
-    cost before any run (the MICO IK at σ 0.2 without DualGAN). Issue 14: each comparison of
+    cost (the baseline and GAN on the MICO IK at σ 0.2). Issue 14: each comparison of
     learners uses at least 3 seeds."""
     P = studies.resolve(gi.STUDY, "default")
     paper = studies.resolve(gi.STUDY, "paper")
@@ -130,13 +130,13 @@ def test_default_trains_paper_cells_with_three_seeds_on_the_subset_it_names():
     assert set(P.sizes) <= set(paper.sizes) and set(P.sigmas) <= set(paper.sigmas)
     cells = gi.grid(P)
     assert {(c["robot"], c["task"], c["method"], c["size"], c["sigma"]) for c in cells} == (
-        {("mico", "ik", m, 1, 0.2) for m in ("GAN", "LSGAN", "BiGAN")} | {("mico", "ik", "Base", 1, None)})
+        {("mico", "ik", "GAN", 1, 0.2), ("mico", "ik", "Base", 1, None)})
     per_cell = {}
     for c in cells:
         per_cell.setdefault((c["robot"], c["task"], c["method"], c["size"], c["sigma"]), set()).add(c["seed"])
     assert all(seeds == set(gi.sweep_seeds(P)) for seeds in per_cell.values())
     (row,) = [results.budget_entry(**e) for e in gi.training_budget(P)]
-    assert row["ratio"] == 1.0 and row["profile"]["cells"] == 4
+    assert row["ratio"] == 1.0 and row["profile"]["cells"] == 2
     from studylib.studies.gan_ik_id.sweep import PAPER_CELLS_A_SIZE
     assert len(gi.grid(paper)) == paper.seeds * len(paper.sizes) * PAPER_CELLS_A_SIZE  # "*": the whole grid
 

@@ -52,6 +52,7 @@ class Params(StudyParams):
     hidden: int = bounded(1, 10_000)               # units a hidden layer, MLP and LSTM (paper: 100)
     mlp_layers: int = bounded(1, 200)              # hidden layers of the chosen MLP (paper: 174-100-100-100-100-1, i.e. 4)
     lstm_layers: int = bounded(1, 200)             # LSTM layers of the compared LSTM (paper: not stated)
+    train_lstm: bool                               # train the compared LSTM (paper: yes; False leaves its claims untestable)
     epochs: int = bounded(1, 100_000)              # maximum epochs (paper: not stated; early stopping decides)
     patience: int = bounded(1, 100_000)            # early-stopping patience (paper: 30)
     batch_size: int = bounded(1, 100_000)          # paper: not stated (Keras' default 32)
@@ -98,10 +99,10 @@ class Params(StudyParams):
 
 
 PROFILES = {
-    "ci": dict(calibration_ends=("SI-50-0.5",), n_experiments=5, seqs_per_experiment=2, n_flaps=11, pause_s=0.5, split=(3, 1, 1), epochs=25,
+    "ci": dict(train_lstm=True, calibration_ends=("SI-50-0.5",), n_experiments=5, seqs_per_experiment=2, n_flaps=11, pause_s=0.5, split=(3, 1, 1), epochs=25,
                patience=10, sweep_mlp=(1, 4), sweep_lstm=(1, 2), sweep_epochs=3, n_repeats=2, n_seeds=2, sweep_seeds=1,
                progress=False),
-    "paper": dict(epochs=1000, sweep_seeds=3, sweep_mlp=(1, 2, 3, 4, 5, 6, 8, 10, 15, 20, 30, 40, 50),
+    "paper": dict(train_lstm=True, epochs=1000, sweep_seeds=3, sweep_mlp=(1, 2, 3, 4, 5, 6, 8, 10, 15, 20, 30, 40, 50),
                   sweep_lstm=(1, 2, 3, 4, 5, 6, 8, 10), sweep_epochs=1000),
 }
 

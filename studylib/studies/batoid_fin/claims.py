@@ -23,6 +23,11 @@ FILTER_GAIN = 0.075  # §IV.A "improves model accuracy by about 15%": at least h
 CUT_FACTOR = 3.0     # §V.D "significantly improved", 6.54° → 1.04° (6.3-fold) in Fig. 6: at least 3-fold
 SHARE_MAX = 0.5      # §V.E "a relatively small proportion of the total error": less than half of it
 
+# the claims that read the compared LSTM, and why they are untestable where a profile trains none
+LSTM_CLAIMS = ("lstm_accuracy", "mlp_ahead_of_lstm", "mlp_converges_faster", "mlp_trains_faster")
+NO_LSTM = ("train_lstm is off: to early stopping one LSTM seed costs several hundred seconds here, its three "
+           "seeds about twice this study's default time; the paper profile trains it, figures/paper/02_batoid_fin")
+
 CLAIMS = claims_engine.declare(
     claims_engine.Threshold(
         "mlp_accuracy", "The MLP's test accuracy (eq. 9) is above 95 %", paper_value=PAPER["mlp_acc"],
@@ -147,19 +152,20 @@ def _sweep_claims(res: dict) -> list:
     return [_unless_capped(v, capped[k], cap) for v, k in zip(out, kinds)]
 
 
-def claims(res: dict) -> list:
-    """The declared claims evaluated on the notebook's numbers (per-seed lists for the trained
-    models, per-test lists for the validation groups): one engine Verdict each. A claim resting
-    on a training that ran into its epoch cap comes out untestable (see :func:`_unless_capped`)."""
-    mlp, lstm, raw = res["mlp"], res["lstm"], res["mlp_raw"]
-    cap = res["epochs"]
-    n = len(mlp["seeds"])
-    out = []
-    for key, m in (("mlp", mlp), ("lstm", lstm)):
-        v = CLAIMS[f"{key}_accuracy"].evaluate(
-            m["test_acc"], note=f"Test accuracy per seed {_pct(m['test_acc'])} %, after "
-                                f"{', '.join(map(str, m['epochs_run']))} epochs.")
-        out.append(_unless_capped(v, _capped(**{key.upper(): m}), cap))
+def _accuracy(key: str, m: dict, cap: int):
+    """``{key}_accuracy`` on the model summary ``m``."""
+    v = CLAIMS[f"{key}_accuracy"].evaluate(
+        m["test_acc"], note=f"Test accuracy per seed {_pct(m['test_acc'])} %, after "
+                            f"{', '.join(map(str, m['epochs_run']))} epochs.")
+    return _unless_capped(v, _capped(**{key.upper(): m}), cap)
+
+
+def _lstm_claims(res: dict) -> list:
+    """The claims that read the compared LSTM (:data:`LSTM_CLAIMS`): its accuracy, then the MLP
+    against it in accuracy, epochs and training time."""
+    mlp, lstm = res["mlp"], res["lstm"]
+    cap, n = res["epochs"], len(mlp["seeds"])
+    out = [_accuracy("lstm", lstm, cap)]
     out.append(_unless_capped(CLAIMS["mlp_ahead_of_lstm"].evaluate(
         {"MLP": mlp["test_acc"], "LSTM": lstm["test_acc"]},
         note=f"Test accuracy on one test set, {n} seeds each, paired by seed."), _capped(MLP=mlp, LSTM=lstm), cap))
@@ -182,7 +188,17 @@ def claims(res: dict) -> list:
                      "the minimum of 3 one-epoch fits each, taken in turns in the notebook's process. Counted work per "
                      f"window, one forward pass: {work.get('MLP', 0):,} vs {work.get('LSTM', 0):,} "
                      f"multiply-adds.{lower}")), _capped(MLP=mlp), cap))
+    return out
 
+
+def claims(res: dict) -> list:
+    """The declared claims evaluated on the notebook's numbers (per-seed lists for the trained
+    models, per-test lists for the validation groups): one engine Verdict each. A claim resting
+    on a training that ran into its epoch cap comes out untestable (see :func:`_unless_capped`)."""
+    mlp, lstm, raw = res["mlp"], res["lstm"], res["mlp_raw"]
+    cap = res["epochs"]
+    out = [_accuracy("mlp", mlp, cap)]
+    out += _lstm_claims(res) if lstm is not None else [CLAIMS[cid].not_run(NO_LSTM) for cid in LSTM_CLAIMS]
     out += _sweep_claims(res)
 
     gain = np.subtract(mlp["test_acc"], raw["test_acc"])

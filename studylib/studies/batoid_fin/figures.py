@@ -21,6 +21,9 @@ def accuracy_rows(res: dict):
     for key, label, paper in (("mlp", "MLP", PAPER["mlp_acc"]), ("lstm", "LSTM", PAPER["lstm_acc"]),
                               ("mlp_raw", "MLP, unfiltered data", "-")):
         m = res[key]
+        if m is None:  # a model this profile does not train (train_lstm)
+            rows.append((label, "not trained in this profile (train_lstm)") + ("-",) * (len(header) - 3) + (paper,))
+            continue
         c = cost.get(m["kind"])
         rows.append((label, m["layers"], m["n_parameters"], len(m["seeds"]), float(np.mean(m["train_acc"])),
                      float(np.mean(m["val_acc"])),

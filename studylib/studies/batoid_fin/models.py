@@ -133,10 +133,10 @@ class Job:
 
 def jobs(P: StudyParams) -> list[Job]:
     """Every training of the study, longest first so two workers finish together: the LSTM's seeds
-    one job each, then the sweep's LSTM cells (deepest first, one job a seed), then the MLPs
+    one job each (when ``P.train_lstm``), then the sweep's LSTM cells (deepest first, one job a seed), then the MLPs
     (seeds batched in one job)."""
     seeds, sweep = training_seeds(P), sweep_training_seeds(P)
-    out = [Job("lstm", "LSTM", P.lstm_layers, "filtered", (k,), P.epochs) for k in seeds]
+    out = [Job("lstm", "LSTM", P.lstm_layers, "filtered", (k,), P.epochs) for k in seeds] if P.train_lstm else []
     out += [Job("sweep", "LSTM", n, "filtered", (k,), P.sweep_epochs) for n in sorted(P.sweep_lstm, reverse=True)
             for k in sweep]
     out += [Job("mlp", "MLP", P.mlp_layers, "filtered", seeds, P.epochs),
@@ -169,7 +169,7 @@ def training_budget(P: StudyParams) -> list[dict]:
     n, k = len(training_seeds(P)), len(sweep_training_seeds(P))
     rows = [
         (f"MLP, {P.mlp_layers} hidden layers (§IV.C)", paper(1), here(P.epochs, 1, n)),
-        (f"LSTM, {P.lstm_layers} layer(s) (§IV.C)", paper(1), here(P.epochs, 1, n)),
+        (f"LSTM, {P.lstm_layers} layer(s) (§IV.C)", paper(1), here(P.epochs, 1, n) if P.train_lstm else budget_dropped()),
         ("MLP on the unfiltered data (§IV.A's 15 %)", paper(1), here(P.epochs, 1, n)),
         ("MLP layer sweep (Fig. 4; depths not listed)", paper(None), here(P.sweep_epochs, len(P.sweep_mlp), k)),
         ("LSTM layer sweep (Fig. 4; depths not listed)", paper(None),
@@ -255,7 +255,7 @@ def train_all(splits: dict, P: StudyParams) -> dict:
     for job, out in zip(todo, done):
         groups.setdefault((job.role, job.kind, job.layers), []).append((job.seeds, out))
     merged = {key: merge_fits([o for _, o in sorted(v, key=lambda t: t[0])]) for key, v in groups.items()}
-    res = {role: merged[(role, kind, layers)] for role, kind, layers in
+    res = {role: merged.get((role, kind, layers)) for role, kind, layers in  # "lstm": None when not trained
            (("mlp", "MLP", P.mlp_layers), ("lstm", "LSTM", P.lstm_layers), ("mlp_raw", "MLP", P.mlp_layers))}
     grids = (("MLP", P.sweep_mlp), ("LSTM", P.sweep_lstm))
     res["sweep"] = [merged[("sweep", kind, n)]["summary"] for kind, grid in grids for n in sorted(grid)]
@@ -278,10 +278,11 @@ def calibration_sensitivity(ep_raw: Episodes, P: StudyParams) -> dict:
 
 def summaries(fits: dict, P: StudyParams) -> dict:
     """What the claims and tables read of :func:`train_all`'s result: the compared models'
-    summaries ("mlp", "lstm", "mlp_raw") and the sweep's cells ("sweep"). At the paper's sizes
+    summaries ("mlp", "lstm", "mlp_raw"; "lstm" is None when ``P.train_lstm`` is off) and the
+    sweep's cells ("sweep"). At the paper's sizes
     (29 × 6 inputs, 4 hidden layers of 100) the chosen MLP must have the paper's 47,901
     parameters (AssertionError otherwise)."""
-    out = {k: fits[k]["summary"] for k in ("mlp", "lstm", "mlp_raw")}
+    out = {k: fits[k] and fits[k]["summary"] for k in ("mlp", "lstm", "mlp_raw")}
     out["sweep"] = fits["sweep"]
     if (P.flap_samples, P.hidden, P.mlp_layers) == (29, 100, 4) and out["mlp"]["n_parameters"] != PAPER_MLP_PARAMETERS:
         raise AssertionError(f"the paper's MLP has {PAPER_MLP_PARAMETERS:,} parameters, "
