@@ -215,6 +215,7 @@ def test_without_the_lstm_no_lstm_job_runs_its_budget_row_is_dropped_and_its_cla
                                      "mlp": res["mlp"] | {"n_parameters": 1, "train_acc": [1.0] * 3,
                                                           "val_acc": [1.0] * 3}})
     assert len(rows[1]) == len(header) and "not trained" in rows[1][1]
+    assert "lstm" not in bf.numbers(res) and "mlp" in bf.numbers(res)  # results.json's metrics: numbers only
 
 
 def test_a_sweep_cell_identical_to_a_compared_model_is_trained_once(P, tmp_path, monkeypatch):

@@ -5,6 +5,8 @@ pipeline on a stand-in plant whose forces are known exactly."""
 import dataclasses
 from dataclasses import dataclass
 
+import types
+
 import numpy as np
 import pytest
 
@@ -615,8 +617,9 @@ def test_the_default_profile_trains_every_cell_it_keeps_to_the_papers_updates():
     assert all(r["ratio"] is not None for r in kept if "beyond" not in r["experiment"])
     dropped = {r["experiment"].split(",")[0].split(" (")[0] for r in rows if not r["profile"]["cells"]}
     assert dropped == {"LNN activation study", "LNN size study", "LNN sample-count study",
-                       "extrapolation LNN and plain FNN"}
-    assert studies.resolve(lf.STUDY, "paper").lnn_studies == lf.LNN_STUDIES
+                       "extrapolation LNN and plain FNN", "FNN activation study"}
+    paper = studies.resolve(lf.STUDY, "paper")
+    assert paper.lnn_studies == lf.LNN_STUDIES and paper.fnn_studies == lf.FNN_STUDIES
 
 
 def test_a_side_study_left_out_is_untestable_and_says_where_it_runs():
@@ -624,6 +627,41 @@ def test_a_side_study_left_out_is_untestable_and_says_where_it_runs():
     lc = importlib.import_module("studylib.studies.lnn_flexure.claims")  # the module, not the function
     v = lc.CLAIMS["lnn_tanh_preferred"].not_run(lc.NOT_TRAINED.format("activation"))
     assert v.verdict == "untestable" and "not run in this profile" in v.reason and "paper profile" in v.reason
+
+
+def test_fnn_side_studies_left_out_train_no_job_and_their_claims_are_untestable(monkeypatch):
+    """``fnn_studies`` without a study: its jobs are not built, its budget row is dropped, its
+    claim is untestable and says so, and the figure draws an empty panel instead of failing."""
+    import importlib
+    from studylib import results
+    from studylib.studies.lnn_flexure import models
+    lc = importlib.import_module("studylib.studies.lnn_flexure.claims")
+    P = studies.resolve(lf.STUDY, "ci")
+    built = []
+    monkeypatch.setattr(models, "run_jobs", lambda jobs, P, what: (built.extend(j.label for j in jobs),
+                                                                   [{"label": j.label} for j in jobs])[1])
+    class Samples(types.SimpleNamespace):  # what fnn_stage reads of a data set: its length and forces
+        def __len__(self):
+            return 1
+    d = Samples(tau=np.zeros((1, 2)))
+    data = types.SimpleNamespace(all=d, labels=None, test_all=d)
+    monkeypatch.setattr(models, "split_subset", lambda n, k, lab, rng: types.SimpleNamespace(train=[0], val=[0]))
+    monkeypatch.setattr(models, "features", lambda d, idx, cols=None: np.zeros((1, 4)))
+    monkeypatch.setattr(models, "lnn_force", lambda m, d, idx=None: np.zeros((1, 2)))
+    for keep in ((), ("size",)):
+        built.clear()
+        out = models.fnn_stage(data, P.replace(fnn_studies=keep), None)
+        assert out["activation"] == {} and (out["size"] != {}) == ("size" in keep) and out["samples"] == {}
+        assert built[0] == "main" and len(built) == 1 + len(P.fnn_size_layers) * len(P.fnn_size_neurons) * len(keep)
+    rows = {e["experiment"]: results.budget_entry(**e) for e in lf.training_budget(P.replace(fnn_studies=("size",)))}
+    assert rows["FNN activation study (§3.4)"]["profile"]["cells"] == 0
+    assert rows["FNN size study (§3.4; the paper lists no grid)"]["profile"]["cells"] > 0
+    assert all(r["profile"]["cells"] == 0 for k, r in rows.items() if k.startswith("FNN sample-count"))
+    v = lc.CLAIMS["fnn_tanh_preferred"].not_run(lc.FNN_NOT_TRAINED.format("activation"))
+    assert v.verdict == "untestable" and "fnn_studies" in v.reason and "paper profile" in v.reason
+    empty = {"activation": {}, "size": {}, "samples": {}, "samples_train": {}}
+    fig = lf.plot_studies_fig4(empty, {"activation": {}, "size": {}, "samples": {}})
+    assert sum("not trained" in t.get_text() for ax in fig.axes for t in ax.texts) == 6
 
 
 def test_each_test_run_has_its_own_force_offset_and_training_runs_keep_their_groups(P):

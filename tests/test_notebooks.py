@@ -40,6 +40,24 @@ def test_notebook_ci_profile(name, tmp_path):
     assert (tmp_path / "out" / "README.md").read_text().count(f"## {name}") == 1
 
 
+# the switches by which a `default` profile trains less than `ci` and `paper` (issue 15): the ci
+# sizes run with them too, so the code paths of a study part left out are tested end to end
+DEFAULT_CUTS = {"01_lnn_flexure": {"fnn_studies": (), "lnn_studies": ()},
+                "02_batoid_fin": {"train_lstm": False},
+                "05_gan_ik_id": {"train_cells": ("mico/ik/Base", "mico/ik/GAN"), "sigma_sweep": ()}}
+
+
+@pytest.mark.notebook
+@pytest.mark.parametrize("name", sorted(DEFAULT_CUTS))
+def test_notebook_ci_profile_with_the_defaults_parts_left_out(name, tmp_path):
+    (o,) = runner.run([name], "ci", tmp_path / "out", overrides=DEFAULT_CUTS[name], data_dir=tmp_path / "data",
+                      progress=False)
+    assert o.status == "ok", o.error
+    doc = results.load(tmp_path / "out" / name / "results.json")
+    assert {c["id"] for c in doc["claims"]} == {c.id for c in studies.get(name).claims}
+    assert any(c["verdict"] == "untestable" and "not run in this profile" in c["note"] for c in doc["claims"])
+
+
 def test_committed_notebooks_have_no_outputs_and_a_kernelspec():
     paths = sorted(notebooks_dir().glob("*.ipynb"))  # registered as a study or not
     assert {s.notebook for s in studies.all_studies().values()} <= set(paths)

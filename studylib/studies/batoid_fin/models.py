@@ -325,10 +325,12 @@ def counted_work(P: StudyParams) -> dict:
 
 
 def numbers(obj):
-    """``obj`` without its strings and wall-clock figures (results.json's metrics hold only
-    numbers a rerun reproduces); the sweep's list becomes a dict keyed ``<kind>_<layers>``."""
+    """``obj`` without its strings, its untrained models (None: ``train_lstm`` off) and its
+    wall-clock figures (results.json's metrics hold only numbers a rerun reproduces); the sweep's
+    list becomes a dict keyed ``<kind>_<layers>``."""
     if isinstance(obj, dict):
-        return {k: numbers(v) for k, v in obj.items() if not isinstance(v, str) and k not in WALL_CLOCK}
+        return {k: numbers(v) for k, v in obj.items()
+                if v is not None and not isinstance(v, str) and k not in WALL_CLOCK}
     if isinstance(obj, list) and obj and isinstance(obj[0], dict) and "kind" in obj[0]:
         return {f"{r['kind']}_{r['layers']}": numbers(r) for r in obj}
     return obj

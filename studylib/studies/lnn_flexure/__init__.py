@@ -31,7 +31,7 @@ from .data import (FIG5_WAVELENGTHS, NAME, PIPELINE, TEST_GROUP, TEST_WAVELENGTH
 from .evaluation import CONTROLLERS, closed_loop, describe_extrapolation, extrapolation, offline_test, reference_track, table1
 from .figures import (closed_loop_rows, plot_extrapolation, plot_fig3, plot_fig5, plot_fig6_fig7, plot_paths,
                       plot_studies_fig4, plot_svd, study_rows, table1_rows, test_rows)
-from .models import (FNN_ACTIVATIONS, LNN_ACTIVATIONS, LNN_STUDIES, N_OFFSET, N_WHITE_BOX, RESIDUAL_TOL, Combined, FNNJob,
+from .models import (FNN_ACTIVATIONS, FNN_STUDIES, LNN_ACTIVATIONS, LNN_STUDIES, N_OFFSET, N_WHITE_BOX, RESIDUAL_TOL, Combined, FNNJob,
                      LNNJob, WhiteBox, combined_per_seed, fnn_stage, identify, job_key, lnn_force, lnn_stage,
                      lr_schedule, make_fnn, make_lnn, numbers, offset_columns, run_fnn_job, run_jobs, run_lnn_job,
                      seed_summary, stack, train_times, training_budget, wb_force, white_box, white_box_regressor)
@@ -76,6 +76,7 @@ class Params(StudyParams):
     fnn_seeds: int = bounded(1, 100)                          # paper: 3
     fnn_epochs: tuple[int, ...] = bounded(0, 100_000, min_length=1)         # epochs at each rate of fnn_lrs (paper: 100, 50)
     fnn_lrs: tuple[float, ...] = bounded(0, 1, lo_open=True, min_length=1)  # paper: 1e-3, 1e-4
+    fnn_studies: tuple[str, ...] = one_of(*FNN_STUDIES)       # FNN side studies to train (any of FNN_STUDIES)
     fnn_study_samples: int = bounded(10, 10_000_000)          # samples of the activation/size studies (paper: 50,000)
     fnn_study_epochs: tuple[int, ...] = bounded(0, 100_000, min_length=1)   # one entry per rate of fnn_lrs
     fnn_study_seeds: int = bounded(1, 100)
@@ -122,14 +123,14 @@ class Params(StudyParams):
 
 
 PROFILES = {
-    "ci": dict(lnn_studies=LNN_STUDIES, train_duration=2.0, train_trim=0.4, test_duration=1.5, test_trim=0.4, store_every=10,
+    "ci": dict(lnn_studies=LNN_STUDIES, fnn_studies=FNN_STUDIES, train_duration=2.0, train_trim=0.4, test_duration=1.5, test_trim=0.4, store_every=10,
                wb_samples=1000, lnn_samples=1200, lnn_layers=2, lnn_neurons=16, lnn_seeds=2,
                lnn_epochs=(2, 1, 1), study_seeds=2, study_epochs=(1, 1, 0), size_layers=(1, 2),
                size_neurons=(8,), sample_counts=(300, 1200), act_layers=2, act_neurons=8, fnn_samples=2000, fnn_seeds=2,
                fnn_epochs=(2, 1), fnn_study_samples=1000, fnn_study_epochs=(1, 1), fnn_study_seeds=2,
                fnn_act_layers=2, fnn_act_neurons=8, fnn_size_layers=(2,), fnn_size_neurons=(8, 32), fnn_sample_counts=(500, 2000),
                track_duration=1.0, track_trim=0.2, progress=False),
-    "paper": dict(lnn_studies=LNN_STUDIES, train_duration=120.0, train_trim=20.0, test_duration=40.0, test_trim=10.0,
+    "paper": dict(lnn_studies=LNN_STUDIES, fnn_studies=FNN_STUDIES, train_duration=120.0, train_trim=20.0, test_duration=40.0, test_trim=10.0,
                   wb_samples=7200, lnn_samples=20000, lnn_layers=8, lnn_neurons=32, lnn_seeds=10,
                   lnn_epochs=(40, 10, 10), study_seeds=10, study_epochs=(40, 10, 10),
                   size_layers=(2, 4, 6, 8, 10), size_neurons=(16, 32, 64),
@@ -156,7 +157,7 @@ STUDY = Study(
 __all__ = [  # what the notebook and the tests use
     "NAME", "STUDY", "Params", "PROFILES", "CLAIMS", "claims",
     "TRAIN_WAVELENGTHS", "TRAIN_GROUPS", "TEST_WAVELENGTHS", "TEST_GROUP", "FIG5_WAVELENGTHS", "TRACK_WAVELENGTH",
-    "LNN_ACTIVATIONS", "FNN_ACTIVATIONS", "LNN_STUDIES", "N_WHITE_BOX", "N_OFFSET", "PIPELINE", "RESIDUAL_TOL", "CONTROLLERS",
+    "LNN_ACTIVATIONS", "FNN_ACTIVATIONS", "LNN_STUDIES", "FNN_STUDIES", "N_WHITE_BOX", "N_OFFSET", "PIPELINE", "RESIDUAL_TOL", "CONTROLLERS",
     "Spec", "Data", "Subset", "WhiteBox", "LNNJob", "FNNJob", "Combined",
     "train_specs", "test_specs", "track_spec", "run_offset", "run_offset_std", "end_effector_path", "process", "simulate", "concat", "subsample",
     "validation_labels", "stored_samples", "split_subset", "features", "mae", "offset_corrected_mae", "load_data", "xy_of",

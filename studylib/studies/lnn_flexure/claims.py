@@ -114,10 +114,12 @@ def _seeds_text(xs) -> str:
     return "/".join(f"{x:.3g}" for x in xs)
 
 
-# the note of a side study that the profile leaves out (``lnn_studies``)
+# the note of a side study that the profile leaves out (``lnn_studies``, ``fnn_studies``)
 NOT_TRAINED = ("the LNN {} study is not in this profile's lnn_studies (at the paper's 60 epochs the LNN side "
                "studies cost about eight trainings of the chosen LNN); the paper profile trains it, "
                "figures/paper/01_lnn_flexure")
+FNN_NOT_TRAINED = ("the FNN {} study is not in this profile's fnn_studies (left out for the profile's time); the "
+                   "paper profile trains it, figures/paper/01_lnn_flexure")
 
 
 def _activation_note(res: dict) -> str:
@@ -171,11 +173,13 @@ def claims(wbm: dict, lnn: dict, fnn: dict, t1: dict, test: dict, cl: dict, ex: 
             + " (x is the nominal 70 % of each count).")))
     else:
         out.append(CLAIMS["lnn_flat_above_14k"].not_run(NOT_TRAINED.format("sample-count")))
-    # -- FNN side studies
+    # -- FNN side studies; one the profile does not train (``fnn_studies``) is untestable, and said so
     fs = fnn["size"]
     chosen = f"{fnn['main_layers']}x{fnn['main_neurons']}"
-    largest = max(fs, key=_n_weights)
-    if chosen in fs and largest != chosen:
+    largest = max(fs, key=_n_weights) if fs else None
+    if not fs:
+        items, note = None, None
+    elif chosen in fs and largest != chosen:
         a, b = fs[largest], fs[chosen]
         items = {"training (chosen − large)": list(np.subtract(b["train_mae_seeds"], a["train_mae_seeds"])),
                  "validation (chosen − large)": list(np.subtract(b["mae_seeds"], a["mae_seeds"])),
@@ -187,17 +191,20 @@ def claims(wbm: dict, lnn: dict, fnn: dict, t1: dict, test: dict, cl: dict, ex: 
                 "on the same study subset, test on the ten test trajectories.")
     else:
         items, note = {}, f"The grid has no net larger than the chosen {chosen} beside it."
-    out.append(CLAIMS["fnn_large_overfits"].evaluate(items, note=note))
+    out.append(CLAIMS["fnn_large_overfits"].evaluate(items, note=note) if fs else
+               CLAIMS["fnn_large_overfits"].not_run(FNN_NOT_TRAINED.format("size")))
     fa = fnn["activation"]
     out.append(CLAIMS["fnn_tanh_preferred"].evaluate({a: v["mae_seeds"] for a, v in fa.items()}, note=(
         _activation_note(fa) + " The paper does not list the activations it tried for the FNN; these are the four "
-        "of its LNN study (§3.4 says it follows a similar procedure).")))
+        "of its LNN study (§3.4 says it follows a similar procedure).")) if fa else
+        CLAIMS["fnn_tanh_preferred"].not_run(FNN_NOT_TRAINED.format("activation")))
     fsm = fnn["samples"]
     out.append(CLAIMS["fnn_more_samples_help"].evaluate({n: fsm[n]["test_mae_seeds"] for n in sorted(fsm)}, note=(
         "Test MAE per seed by samples (N): " + "; ".join(f"{n} {_seeds_text(fsm[n]['test_mae_seeds'])}"
                                                        for n in sorted(fsm))
         + ". Test, not validation: the ten test trajectories are one set for every count, where each count's "
-        "validation samples are its own.")))
+        "validation samples are its own.")) if fsm else
+        CLAIMS["fnn_more_samples_help"].not_run(FNN_NOT_TRAINED.format("sample-count")))
     # -- Table 1: the chosen LNN (best of its seeds) with each seed of the chosen FNN
     seeds = t1["LNN+FNN per seed"]
     L, W = t1["LNN"]["val_mae"], t1["white box"]["val_mae"]

@@ -24,8 +24,8 @@ def study_rows(res: dict, key_label: str, test: bool = False):
         ("test MAE (N)",) if test else ())
     rows = [(str(k), v["best_mae"], v["std"], v["mean"], v["train_mae"]) + ((v["test_mae"],) if test else ())
             for k, v in res.items()]
-    if not rows:  # a study the profile does not train (lnn_studies)
-        rows = [("not trained in this profile (lnn_studies)",) + ("—",) * (len(header) - 1)]
+    if not rows:  # a study the profile does not train (lnn_studies, fnn_studies)
+        rows = [("not trained in this profile (lnn_studies / fnn_studies)",) + ("—",) * (len(header) - 1)]
     return header, rows
 
 
@@ -123,8 +123,8 @@ def plot_svd(wbm: dict):
 
 
 def _not_trained(ax, title: str) -> None:
-    """An empty panel for a study that the profile does not train (``lnn_studies``)."""
-    ax.text(0.5, 0.5, "not trained in this profile\n(lnn_studies; the paper profile trains it)",
+    """An empty panel for a study that the profile does not train (``lnn_studies``, ``fnn_studies``)."""
+    ax.text(0.5, 0.5, "not trained in this profile\n(the paper profile trains it)",
             ha="center", va="center", transform=ax.transAxes, fontsize=9, color="0.4")
     ax.set_xticks([])
     ax.set_yticks([])
@@ -133,7 +133,7 @@ def _not_trained(ax, title: str) -> None:
 
 def plot_studies_fig4(lnn: dict, fnn: dict):
     """The side studies: LNN activation, size and samples; FNN activation and size (train/val/test).
-    An LNN study the profile does not train gets an empty panel that says so."""
+    A study the profile does not train gets an empty panel that says so."""
 
     fig, axes = plt.subplots(2, 3, figsize=(14, 7))
     for ax, res, title in ((axes[0, 0], lnn["activation"], "LNN activation (best ± std over seeds)"),
@@ -165,19 +165,25 @@ def plot_studies_fig4(lnn: dict, fnn: dict):
     else:
         _not_trained(axes[0, 2], "LNN: MAE against samples")
     keys = list(fnn["size"])
-    x = np.arange(len(keys))
-    for k, (part, lab) in enumerate((("train_mae", "train"), ("best_mae", "validation"), ("test_mae", "test"))):
-        axes[1, 1].bar(x + (k - 1) * 0.27, [fnn["size"][c][part] for c in keys], 0.27, label=lab)
-    axes[1, 1].set_xticks(x, keys, rotation=60, fontsize=7)
-    axes[1, 1].legend(frameon=False, fontsize=8)
-    axes[1, 1].set_title("FNN size: train / validation / test MAE", fontsize=9)
+    if keys:
+        x = np.arange(len(keys))
+        for k, (part, lab) in enumerate((("train_mae", "train"), ("best_mae", "validation"), ("test_mae", "test"))):
+            axes[1, 1].bar(x + (k - 1) * 0.27, [fnn["size"][c][part] for c in keys], 0.27, label=lab)
+        axes[1, 1].set_xticks(x, keys, rotation=60, fontsize=7)
+        axes[1, 1].legend(frameon=False, fontsize=8)
+        axes[1, 1].set_title("FNN size: train / validation / test MAE", fontsize=9)
+    else:
+        _not_trained(axes[1, 1], "FNN size: train / validation / test MAE")
     n = sorted(fnn["samples"])
-    for part, lab in (("train_mae", "train"), ("best_mae", "validation"), ("test_mae", "test")):
-        axes[1, 2].plot(n, [fnn["samples"][k][part] for k in n], "o-", label=lab)
-    axes[1, 2].set_xscale("log")
-    axes[1, 2].set_xlabel("samples (before the 70/30 split)")
-    axes[1, 2].set_title("Fig. 4: FNN MAE against samples", fontsize=9)
-    axes[1, 2].legend(frameon=False)
+    if n:
+        for part, lab in (("train_mae", "train"), ("best_mae", "validation"), ("test_mae", "test")):
+            axes[1, 2].plot(n, [fnn["samples"][k][part] for k in n], "o-", label=lab)
+        axes[1, 2].set_xscale("log")
+        axes[1, 2].set_xlabel("samples (before the 70/30 split)")
+        axes[1, 2].set_title("Fig. 4: FNN MAE against samples", fontsize=9)
+        axes[1, 2].legend(frameon=False)
+    else:
+        _not_trained(axes[1, 2], "Fig. 4: FNN MAE against samples")
     for ax in axes.ravel():
         if ax.get_yticks().size:
             ax.set_ylabel("MAE (N)")

@@ -30,6 +30,8 @@ FNN_ACTIVATIONS = ("softplus", "sigmoid", "relu", "tanh")    # section 3.4, on 3
 # the LNN's side studies (section 3.3) and the extrapolation test: a profile trains any of them
 # (``lnn_studies``); at the paper's 60 epochs they cost about eight trainings of the chosen LNN
 LNN_STUDIES = ("activation", "size", "samples", "extrapolation")
+# the FNN side studies of section 3.4 a profile may run (``fnn_studies``)
+FNN_STUDIES = ("activation", "size", "samples")
 N_WHITE_BOX = 13                # 5 mass/inertia, 6 stiffness, 2 damping (section 2.2)
 N_OFFSET = 4                    # 2 × 2 offsets: (F_x, F_y) for sets 1-7 and for sets 8-9
 
@@ -363,6 +365,8 @@ def training_budget(P: StudyParams) -> list[dict]:
     dropped = budget_dropped()  # a study this profile does not train
     lnn_here = lambda study, n, epochs, cells, seeds: (here(n, epochs, cells, seeds) if study in P.lnn_studies
                                                        else dropped)
+    fnn_here = lambda study, n, epochs, cells, seeds: (here(n, epochs, cells, seeds) if study in P.fnn_studies
+                                                       else dropped)
     n_sizes, n_fnn_sizes = len(P.size_layers) * len(P.size_neurons), len(P.fnn_size_layers) * len(P.fnn_size_neurons)
     rows = [
         ("LNN, the chosen network (§3.3)", lnn_p(PAPER_LNN["samples"], 1), here(P.lnn_samples, P.lnn_epochs, 1, P.lnn_seeds)),
@@ -378,12 +382,13 @@ def training_budget(P: StudyParams) -> list[dict]:
     rows += [
         ("FNN, the chosen network (§3.4)", fnn_p(PAPER_FNN["samples"], 1), here(P.fnn_samples, P.fnn_epochs, 1, P.fnn_seeds)),
         ("FNN activation study (§3.4)", fnn_p(PAPER_FNN["study_samples"], len(FNN_ACTIVATIONS)),
-         here(P.fnn_study_samples, P.fnn_study_epochs, len(FNN_ACTIVATIONS), P.fnn_study_seeds)),
+         fnn_here("activation", P.fnn_study_samples, P.fnn_study_epochs, len(FNN_ACTIVATIONS), P.fnn_study_seeds)),
         ("FNN size study (§3.4; the paper lists no grid)", fnn_p(PAPER_FNN["study_samples"], None),
-         here(P.fnn_study_samples, P.fnn_study_epochs, n_fnn_sizes, P.fnn_study_seeds)),
+         fnn_here("size", P.fnn_study_samples, P.fnn_study_epochs, n_fnn_sizes, P.fnn_study_seeds)),
     ]
     rows += [(f"FNN sample-count study, {n:,} samples (§3.4, Fig. 4)",
-              at_count(n, PAPER_FNN["epochs"], PAPER_FNN["seeds"]), here(n, P.fnn_study_epochs, 1, P.fnn_study_seeds))
+              at_count(n, PAPER_FNN["epochs"], PAPER_FNN["seeds"]),
+              fnn_here("samples", n, P.fnn_study_epochs, 1, P.fnn_study_seeds))
              for n in P.fnn_sample_counts]
     beyond = budget_side(None, None, None, None, None)
     rows += [("extrapolation LNN and plain FNN (beyond the paper)", beyond,
@@ -468,7 +473,7 @@ def lnn_force(model, d: Dataset, idx=None) -> np.ndarray:
 def fnn_stage(data: Data, P: StudyParams, lnn_model) -> dict:
     """Section 3.4: the FNN on the LNN's residue, inputs (q, q̇) scaled to [-1, 1]: the chosen net
     (``fnn_seeds``), the activation and size studies (judged also on the ten test sets) and
-    Fig. 4's sample counts. Returns {"main": result with "model" and "subset", "activation",
+    Fig. 4's sample counts, each of the three only if ``P.fnn_studies`` names it (else empty). Returns {"main": result with "model" and "subset", "activation",
     "size", "samples"}."""
     d, lab = data.all, data.labels
     resid = d.tau - lnn_force(lnn_model, d)
@@ -486,15 +491,15 @@ def fnn_stage(data: Data, P: StudyParams, lnn_model) -> dict:
     jobs, subs = {}, {}
     jobs["main"], subs["main"] = job(P.fnn_samples, P.fnn_layers, P.fnn_neurons, "tanh", P.fnn_seeds, P.fnn_epochs,
                                      "main", keep=True)
-    for act in FNN_ACTIVATIONS:
+    for act in FNN_ACTIVATIONS if "activation" in P.fnn_studies else ():
         jobs[f"act/{act}"], _ = job(P.fnn_study_samples, P.fnn_act_layers, P.fnn_act_neurons, act,
                                     P.fnn_study_seeds, P.fnn_study_epochs, f"{act}", key=("side studies",))
-    for layers in P.fnn_size_layers:
+    for layers in P.fnn_size_layers if "size" in P.fnn_studies else ():
         for neurons in P.fnn_size_neurons:
             jobs[f"size/{layers}x{neurons}"], _ = job(P.fnn_study_samples, layers, neurons, "tanh",
                                                       P.fnn_study_seeds, P.fnn_study_epochs,
                                                       f"{layers}x{neurons}", key=("side studies",))
-    for n in P.fnn_sample_counts:
+    for n in P.fnn_sample_counts if "samples" in P.fnn_studies else ():
         jobs[f"samples/{n}"], _ = job(n, P.fnn_layers, P.fnn_neurons, "tanh", P.fnn_study_seeds,
                                       P.fnn_study_epochs, f"{n} samples", key=("sample count", n))
     names = list(jobs)
