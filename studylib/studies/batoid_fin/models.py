@@ -133,8 +133,8 @@ class Job:
 
 def jobs(P: StudyParams) -> list[Job]:
     """Every training of the study, longest first so two workers finish together: the LSTM's seeds
-    one job each (when ``P.train_lstm``), then the sweep's LSTM cells (deepest first, one job a seed), then the MLPs
-    (seeds batched in one job)."""
+    one job each (when ``P.train_lstm``), then the sweep's LSTM cells (deepest first, one job a
+    seed), then the MLPs (seeds batched in one job)."""
     seeds, sweep = training_seeds(P), sweep_training_seeds(P)
     out = [Job("lstm", "LSTM", P.lstm_layers, "filtered", (k,), P.epochs) for k in seeds] if P.train_lstm else []
     out += [Job("sweep", "LSTM", n, "filtered", (k,), P.sweep_epochs) for n in sorted(P.sweep_lstm, reverse=True)

@@ -131,6 +131,29 @@ def _activation_note(res: dict) -> str:
             f"{steady}'s ({res[steady]['std']:.2g} N).")
 
 
+def _fnn_size_claim(fnn: dict):
+    """``fnn_large_overfits`` on the FNN size study: the grid's largest net against the chosen one,
+    per seed; not run where the profile trains no size study."""
+    fs = fnn["size"]
+    if not fs:
+        return CLAIMS["fnn_large_overfits"].not_run(FNN_NOT_TRAINED.format("size"))
+    chosen = f"{fnn['main_layers']}x{fnn['main_neurons']}"
+    largest = max(fs, key=_n_weights)
+    if chosen not in fs or largest == chosen:
+        return CLAIMS["fnn_large_overfits"].evaluate(
+            {}, note=f"The grid has no net larger than the chosen {chosen} beside it.")
+    a, b = fs[largest], fs[chosen]
+    items = {"training (chosen − large)": list(np.subtract(b["train_mae_seeds"], a["train_mae_seeds"])),
+             "validation (chosen − large)": list(np.subtract(b["mae_seeds"], a["mae_seeds"])),
+             "test (large − chosen)": list(np.subtract(a["test_mae_seeds"], b["test_mae_seeds"]))}
+    note = (f"Largest {largest} vs chosen {chosen}, mean over seeds (N): training "
+            f"{_g(np.mean(a['train_mae_seeds']))} vs {_g(np.mean(b['train_mae_seeds']))}, validation "
+            f"{_g(np.mean(a['mae_seeds']))} vs {_g(np.mean(b['mae_seeds']))}, test {_g(np.mean(a['test_mae_seeds']))} "
+            f"vs {_g(np.mean(b['test_mae_seeds']))}. Each is a residue of the chosen LNN; train and validation "
+            "on the same study subset, test on the ten test trajectories.")
+    return CLAIMS["fnn_large_overfits"].evaluate(items, note=note)
+
+
 def claims(wbm: dict, lnn: dict, fnn: dict, t1: dict, test: dict, cl: dict, ex: dict) -> list:
     """The scorecard: one engine verdict per declared claim (``CLAIMS``), from the stages' results;
     the learned models' quantities per seed (lists), so the engine gives each its interval."""
@@ -174,25 +197,7 @@ def claims(wbm: dict, lnn: dict, fnn: dict, t1: dict, test: dict, cl: dict, ex: 
     else:
         out.append(CLAIMS["lnn_flat_above_14k"].not_run(NOT_TRAINED.format("sample-count")))
     # -- FNN side studies; one the profile does not train (``fnn_studies``) is untestable, and said so
-    fs = fnn["size"]
-    chosen = f"{fnn['main_layers']}x{fnn['main_neurons']}"
-    largest = max(fs, key=_n_weights) if fs else None
-    if not fs:
-        items, note = None, None
-    elif chosen in fs and largest != chosen:
-        a, b = fs[largest], fs[chosen]
-        items = {"training (chosen − large)": list(np.subtract(b["train_mae_seeds"], a["train_mae_seeds"])),
-                 "validation (chosen − large)": list(np.subtract(b["mae_seeds"], a["mae_seeds"])),
-                 "test (large − chosen)": list(np.subtract(a["test_mae_seeds"], b["test_mae_seeds"]))}
-        note = (f"Largest {largest} vs chosen {chosen}, mean over seeds (N): training "
-                f"{_g(np.mean(a['train_mae_seeds']))} vs {_g(np.mean(b['train_mae_seeds']))}, validation "
-                f"{_g(np.mean(a['mae_seeds']))} vs {_g(np.mean(b['mae_seeds']))}, test {_g(np.mean(a['test_mae_seeds']))} "
-                f"vs {_g(np.mean(b['test_mae_seeds']))}. Each is a residue of the chosen LNN; train and validation "
-                "on the same study subset, test on the ten test trajectories.")
-    else:
-        items, note = {}, f"The grid has no net larger than the chosen {chosen} beside it."
-    out.append(CLAIMS["fnn_large_overfits"].evaluate(items, note=note) if fs else
-               CLAIMS["fnn_large_overfits"].not_run(FNN_NOT_TRAINED.format("size")))
+    out.append(_fnn_size_claim(fnn))
     fa = fnn["activation"]
     out.append(CLAIMS["fnn_tanh_preferred"].evaluate({a: v["mae_seeds"] for a, v in fa.items()}, note=(
         _activation_note(fa) + " The paper does not list the activations it tried for the FNN; these are the four "

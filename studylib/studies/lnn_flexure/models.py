@@ -362,11 +362,11 @@ def training_budget(P: StudyParams) -> list[dict]:
     fnn_p = lambda n, cells: budget_side(train_part(n, PAPER_TRAIN_FRACTION), PAPER_FNN["epochs"], PAPER_BATCH,
                                          cells, PAPER_FNN["seeds"])
     here = lambda n, epochs, cells, seeds: budget_side(train_part(n, ours), sum(epochs), P.batch_size, cells, seeds)
-    dropped = budget_dropped()  # a study this profile does not train
-    lnn_here = lambda study, n, epochs, cells, seeds: (here(n, epochs, cells, seeds) if study in P.lnn_studies
-                                                       else dropped)
-    fnn_here = lambda study, n, epochs, cells, seeds: (here(n, epochs, cells, seeds) if study in P.fnn_studies
-                                                       else dropped)
+    def kept(chosen):  # a side study the profile does not train (lnn_studies, fnn_studies): a dropped row
+        return lambda study, n, epochs, cells, seeds: (here(n, epochs, cells, seeds) if study in chosen
+                                                       else budget_dropped())
+
+    lnn_here, fnn_here = kept(P.lnn_studies), kept(P.fnn_studies)
     n_sizes, n_fnn_sizes = len(P.size_layers) * len(P.size_neurons), len(P.fnn_size_layers) * len(P.fnn_size_neurons)
     rows = [
         ("LNN, the chosen network (§3.3)", lnn_p(PAPER_LNN["samples"], 1), here(P.lnn_samples, P.lnn_epochs, 1, P.lnn_seeds)),
@@ -473,8 +473,8 @@ def lnn_force(model, d: Dataset, idx=None) -> np.ndarray:
 def fnn_stage(data: Data, P: StudyParams, lnn_model) -> dict:
     """Section 3.4: the FNN on the LNN's residue, inputs (q, q̇) scaled to [-1, 1]: the chosen net
     (``fnn_seeds``), the activation and size studies (judged also on the ten test sets) and
-    Fig. 4's sample counts, each of the three only if ``P.fnn_studies`` names it (else empty). Returns {"main": result with "model" and "subset", "activation",
-    "size", "samples"}."""
+    Fig. 4's sample counts, each of the three only if ``P.fnn_studies`` names it (else empty).
+    Returns {"main": result with "model" and "subset", "activation", "size", "samples"}."""
     d, lab = data.all, data.labels
     resid = d.tau - lnn_force(lnn_model, d)
     t = data.test_all
