@@ -40,11 +40,11 @@ def test_notebook_ci_profile(name, tmp_path):
     assert (tmp_path / "out" / "README.md").read_text().count(f"## {name}") == 1
 
 
-# the switches by which a `default` profile trains less than `ci` and `paper` (issue 15): the ci
-# sizes run with them too, so the code paths of a study part left out are tested end to end
-DEFAULT_CUTS = {"01_lnn_flexure": {"fnn_studies": (), "lnn_studies": ()},
-                "02_batoid_fin": {"train_lstm": False},
-                "05_gan_ik_id": {"train_cells": ("mico/ik/Base", "mico/ik/GAN"), "sigma_sweep": ()}}
+# a switch by which a `default` profile trains less than `ci` and `paper` (issue 15), run at the ci
+# sizes end to end: 02 without its LSTM once failed at its last cell where the unit tests passed.
+# 01's fnn_studies / lnn_studies and 05's train_cells have unit tests of their parts instead
+# (tests/test_lnn_flexure.py, tests/test_gan_ik_id.py), to keep make test short.
+DEFAULT_CUTS = {"02_batoid_fin": {"train_lstm": False}}
 
 
 @pytest.mark.notebook
