@@ -753,7 +753,9 @@ def test_sweep_killed_with_sigkill_resumes_where_it_stopped(tmp_path):
     proc = subprocess.Popen([sys.executable, str(script), str(data_dir)], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 120
-    while len(list(cells_dir.glob("*.npz"))) < 3:
+    # wait for three manifests, not three npz files: a cell counts as stored once its manifest
+    # follows its npz, and a kill between the two writes would leave only two stored (CI, stop 26)
+    while len(list(cells_dir.glob("*.json"))) < 3:
         assert proc.poll() is None, proc.stderr.read().decode()[-2000:]
         assert time.monotonic() < deadline, "the sweep stored no cells in 120 s"
         time.sleep(0.05)
