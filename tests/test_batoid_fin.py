@@ -322,6 +322,10 @@ def test_validation_errors_pair_the_groups_and_keep_every_test(P, calls):
     exact = bf.dtw_errors(filt["vg2_test1"][1], filt["vg2_test2"][1], np.ones(6), P.dtw_radius)["exact"]
     assert v["vg2"]["overall"][1] == pytest.approx(exact["overall"])  # eq. 11 exact, test2 against test1
     assert v["vg1"]["overall_mean_fast"] >= v["vg1"]["overall_mean"] - 1e-9  # fastdtw bounds it from above
+    # the fastdtw check: the overall error of every pair of Groups 1 and 2, relative to the exact one
+    fast, ex = (np.r_[v["vg1"][k], v["vg2"][k]] for k in ("overall_fast", "overall"))
+    assert v["fastdtw_vs_exact"]["pairs"] == 4
+    assert v["fastdtw_vs_exact"]["max_rel"] == pytest.approx(float(np.max((fast - ex) / ex)))
 
 
 # -- the claims on hand-made numbers -------------------------------------------------------------

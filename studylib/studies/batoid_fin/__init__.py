@@ -102,7 +102,7 @@ PROFILES = {
     "ci": dict(train_lstm=True, calibration_ends=("SI-50-0.5",), n_experiments=5, seqs_per_experiment=2, n_flaps=11, pause_s=0.5, split=(3, 1, 1), epochs=25,
                patience=10, sweep_mlp=(1, 4), sweep_lstm=(1, 2), sweep_epochs=3, n_repeats=2, n_seeds=2, sweep_seeds=1,
                progress=False),
-    "paper": dict(train_lstm=True, epochs=1000, sweep_seeds=3, sweep_mlp=(1, 2, 3, 4, 5, 6, 8, 10, 15, 20, 30, 40, 50),
+    "paper": dict(train_lstm=True, calibration_ends=("SI-12-0.12", "SI-50-0.5"), epochs=1000, sweep_seeds=3, sweep_mlp=(1, 2, 3, 4, 5, 6, 8, 10, 15, 20, 30, 40, 50),
                   sweep_lstm=(1, 2, 3, 4, 5, 6, 8, 10), sweep_epochs=1000),
 }
 

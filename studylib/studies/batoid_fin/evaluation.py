@@ -117,13 +117,15 @@ def dtw_error(target: np.ndarray, achieved: np.ndarray, method: str, radius: int
 
 
 def dtw_errors(target: np.ndarray, achieved: np.ndarray, span: np.ndarray, radius: int) -> dict:
-    """Per channel and overall (channels divided by their eq. 3 range, zero kept) eq. 12 errors,
-    by fastdtw (radius ``radius``, squared Euclidean local cost, eq. 11's root) and exact DTW."""
-    out = {}
-    for method in ("fast", "exact"):
-        per = [dtw_error(target[:, c], achieved[:, c], method, radius) for c in range(target.shape[1])]
-        out[method] = {"channels": per, "overall": dtw_error(target / span, achieved / span, method, radius)}
-    return out
+    """Eq. 12 errors by exact DTW per channel and overall (channels divided by their eq. 3 range,
+    zero kept), and the overall one by fastdtw too (radius ``radius``, squared Euclidean local
+    cost, eq. 11's root), the check of how far the approximation would move the numbers. fastdtw
+    runs in pure Python here, about 0.5 s a call on a 41-flap sequence against 0.01-0.07 s for the
+    exact C one, so it is not repeated on each channel."""
+    scaled = target / span, achieved / span
+    exact = [dtw_error(target[:, c], achieved[:, c], "exact", radius) for c in range(target.shape[1])]
+    return {"exact": {"channels": exact, "overall": dtw_error(*scaled, "exact", radius)},
+            "fast": {"overall": dtw_error(*scaled, "fast", radius)}}
 
 
 def _pair_errors(pair, span, radius):
@@ -150,7 +152,7 @@ def validation_errors(target: np.ndarray, filt: dict, span: np.ndarray, P: Study
 def summarise_groups(g1: list[dict], g2: list[dict], floor: list[dict]) -> dict:
     """Per group, eq. 12 by exact DTW (eq. 11 is the minimum over all warping paths): every test's
     overall and per-channel error and their means; fastdtw's overall errors beside them, and how
-    far fastdtw lies from exact over all pairs of Groups 1 and 2."""
+    far fastdtw's overall error lies from the exact one over all pairs of Groups 1 and 2."""
     def arr(g, method, key):
         return np.array([e[method][key] for e in g])
 
@@ -162,8 +164,8 @@ def summarise_groups(g1: list[dict], g2: list[dict], floor: list[dict]) -> dict:
                      "overall_mean": float(arr(g, "exact", "overall").mean()),
                      "overall_fast": arr(g, "fast", "overall").tolist(),
                      "overall_mean_fast": float(arr(g, "fast", "overall").mean())}
-    fast = np.concatenate([np.c_[arr(g, "fast", "channels"), arr(g, "fast", "overall")] for g in (g1, g2)])
-    exact = np.concatenate([np.c_[arr(g, "exact", "channels"), arr(g, "exact", "overall")] for g in (g1, g2)])
+    fast = np.concatenate([arr(g, "fast", "overall") for g in (g1, g2)])
+    exact = np.concatenate([arr(g, "exact", "overall") for g in (g1, g2)])
     rel = (fast - exact) / exact
     out["fastdtw_vs_exact"] = {"median_rel": float(np.median(rel)), "max_rel": float(rel.max()),
                                "min_rel": float(rel.min()), "pairs": int(rel.size)}
