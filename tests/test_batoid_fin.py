@@ -215,6 +215,8 @@ def test_without_the_lstm_no_lstm_job_runs_its_budget_row_is_dropped_and_its_cla
                                      "mlp": res["mlp"] | {"n_parameters": 1, "train_acc": [1.0] * 3,
                                                           "val_acc": [1.0] * 3}})
     assert len(rows[1]) == len(header) and "not trained" in rows[1][1]
+    lstm_row = dict(zip(header, rows[1]))  # the paper's LSTM accuracy under its own header, not under the cost
+    assert lstm_row["paper test acc"] == bf.PAPER["lstm_acc"] and lstm_row["training cost (s)"] == "-"
     assert "lstm" not in bf.numbers(res) and "mlp" in bf.numbers(res)  # results.json's metrics: numbers only
 
 

@@ -22,7 +22,9 @@ def accuracy_rows(res: dict):
                               ("mlp_raw", "MLP, unfiltered data", "-")):
         m = res[key]
         if m is None:  # a model this profile does not train (train_lstm)
-            rows.append((label, "not trained in this profile (train_lstm)") + ("-",) * (len(header) - 3) + (paper,))
+            row = [label, "not trained in this profile (train_lstm)"] + ["-"] * (len(header) - 2)
+            row[header.index("paper test acc")] = paper  # the paper's number stays in its own column
+            rows.append(tuple(row))
             continue
         c = cost.get(m["kind"])
         rows.append((label, m["layers"], m["n_parameters"], len(m["seeds"]), float(np.mean(m["train_acc"])),
