@@ -222,7 +222,8 @@ def _means(d: dict, fmt="{:.4g}") -> str:
 # the paper's largest data size, Da6: "the whole dataset" of section 4.3
 WHOLE = 6
 _ROBOT = {"mico": "MICO", "fetch": "Fetch"}
-_PAPER_PROFILE = "the paper profile trains every cell (figures/paper/05_gan_ik_id)"
+_PAPER_PROFILE = ("the paper profile trains every cell (its grid is about 436 CPU hours, "
+                  "benchmarks/results/gan_grid.md: a cluster run through --scheduler; none is committed yet)")
 
 
 def _gaps(T, tasks, methods=None) -> str:
