@@ -62,7 +62,7 @@ from .. import urdf as U
 from ..dataset import Dataset
 from ..progress import tqdm
 from ..signals import downsample, moving_average
-from ..sim import RigidModel, Session, _load_pybullet, coulomb_motors
+from ..sim import RigidModel, Session, TorqueLoop, _load_pybullet, coulomb_motors
 
 PI = math.pi
 
@@ -705,6 +705,22 @@ class _DHArm:
         return Dataset(t=arr["t"], q=arr["q"], qd=arr["qd"], tau=arr["tau"], qdd=arr["qdd"],
                        extras=extras, meta=json.loads(json.dumps(meta)))
 
+    # -- torque control (closed loop, any feedforward) ----------------------------------------------
+    def model_torque(self, q, qd, qdd) -> np.ndarray:
+        """The REAL arm's exact joint torques for a motion, (n,) or (N, n): its rigid body
+        (:meth:`real_inverse_dynamics`) plus what its friction takes, b·qd + fc·sign(qd) (at rest the
+        Coulomb part is whatever holds the joint, taken as 0). A perfect feedforward wherever the
+        joints move; the reference an exact model gives where a study needs one."""
+        qd = np.asarray(qd, dtype=float)
+        return (self.real_inverse_dynamics(q, qd, qdd) + np.asarray(self.params.b) * qd
+                + np.asarray(self.params.fc) * np.sign(qd))
+
+    def torque_session(self) -> "ArmTorqueSession":
+        """A stepper for closed-loop runs (``studylib.control.track``): the real arm under
+        TORQUE_CONTROL, one ``params.dt`` a step, its viscous and exact Coulomb friction acting as
+        in :meth:`track`. Close it, or use it as a context manager."""
+        return ArmTorqueSession(self)
+
     def dataset(self, n_waypoints: int, seed: int = 0, progress: bool = True) -> Dataset:
         """One random trajectory (sections 4.1-4.2): ``n_waypoints`` feasible waypoints from
         ``seed`` tracked by :meth:`track`; extras as there, "waypoints" in the meta."""
@@ -722,6 +738,53 @@ class _DHArm:
             body = session.load(self.urdf)
             body.set_state(self.home.tolist() if q is None else list(q))
             return session.snapshot(width=width, height=height, **self._camera)
+
+
+class ArmTorqueSession:
+    """The real arm under torque control, one dt a ``step``: the stepper of ``studylib.control``.
+
+    ``reset(q, qd)`` sets the state; ``step(tau)`` applies tau (n floats: N·m, N for the torso) for
+    one step with TORQUE_CONTROL while the arm's friction acts (the viscous −b·qd in the applied
+    torque, exact Coulomb friction by the friction motors, as :meth:`_DHArm.track`), and returns
+    the new (q, qd) as tuples. The caller logs what it commands.
+    """
+
+    def __init__(self, arm: _DHArm):
+        self.params = arm.params
+        self.n = arm.n_joints
+        self._session = Session(dt=float(arm.params.dt))
+        self._tau = (0.0,) * self.n
+        b = tuple(float(v) for v in arm.params.b)
+        idx = tuple(range(self.n))
+        law = lambda q, qd, u: tuple(self._tau[i] - b[i] * qd[i] for i in idx)  # noqa: E731
+        self._body = self._session.load(arm.urdf)
+        self._body.set_state(arm.home.tolist(), [0.0] * self.n)
+        coulomb_motors(self._body, arm.params.fc)
+        self._loop = TorqueLoop(self._session, self._body, law, apply="motor")
+        self._state = self._loop.read()[:2]
+
+    def reset(self, q, qd=None):
+        """Put the arm at q (n,) with velocity qd (n,) (default 0); returns (q, qd)."""
+        self._body.set_state(list(q), None if qd is None else list(qd))
+        coulomb_motors(self._body, self.params.fc)
+        self._state = self._loop.read()[:2]
+        return self._state
+
+    def step(self, tau):
+        """Apply tau (n floats) for one step with friction acting; returns the new (q, qd)."""
+        self._tau = tuple(float(v) for v in tau)
+        q, qd, _ = self._loop.step(*self._state)
+        self._state = (q, qd)
+        return q, qd
+
+    def close(self) -> None:
+        self._session.close()
+
+    def __enter__(self) -> "ArmTorqueSession":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
 
 class MicoPlant(_DHArm):

@@ -44,9 +44,10 @@ class Study:
 
 
 def _registry() -> dict[str, Study]:
-    from . import batoid_fin, gan_ik_id, haptic_wrist, lnn_flexure, underactuated_2r
+    from . import batoid_fin, gan_ik_id, haptic_wrist, learner_matrix, lnn_flexure, underactuated_2r
 
-    studies = [lnn_flexure.STUDY, haptic_wrist.STUDY, underactuated_2r.STUDY, batoid_fin.STUDY, gan_ik_id.STUDY]
+    studies = [lnn_flexure.STUDY, haptic_wrist.STUDY, underactuated_2r.STUDY, batoid_fin.STUDY, gan_ik_id.STUDY,
+               learner_matrix.STUDY]
     return {s.name: s for s in studies}
 
 

@@ -1,0 +1,218 @@
+"""Study 06's data protocol: one kind of trajectory for every plant, recorded the same way.
+
+For each plant of the matrix (its *rig*, :data:`RIGS`) a joint reference is drawn from paper 01's
+smooth random functions (eq. 5, the non-periodic form its reference builds), one per joint,
+scaled to ``amplitude`` of each joint's half range about the range's centre. The plant tracks it
+under torque control with joint PD plus the plant's exact model as feedforward (a well-identified
+data-collection controller, the same on every plant) and every ``record_dt`` s the state and the
+commanded torque are logged: ``q``, ``qd``, ``qdd`` = (qd after the step − qd before)/dt, ``tau``.
+So a sample (q, qd, qdd) → tau is exactly what the simulated plant did in one step, friction
+included, and the learners see what a torque-controlled rig would log.
+
+The trajectories of a plant, each its own random stream under the study's seed:
+
+- ``train``: ``n_train`` runs of ``duration`` s at the training wavelengths (the pool that the
+  sample sizes are drawn from);
+- ``val``: one run (the validation set of every learner's stopping rule);
+- ``test``: one run at a wavelength inside the training band (in distribution; also the
+  reference of the closed-loop runs);
+- ``ood``: one run at ``ood_wavelength``, shorter than any training one: the same joint range
+  at higher speeds and accelerations, a speed range left out of training.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ... import control
+from ...cache import Cache
+from ...dataset import Dataset
+from ...plants.arms import MICO_TABLE_RANGES, FetchParams, FetchPlant, MicoParams, MicoPlant, fetch_ranges
+from ...plants.wrist import WristParams, WristPlant
+from ...seeds import child_stream
+from ...trajectories import scale_to, smooth_random_nonperiodic
+
+NAME = "06_learner_matrix"
+KINDS = ("train", "val", "test", "ood")
+
+
+# -- the rigs: what the protocol needs of each plant ----------------------------------------------
+@dataclass(frozen=True)
+class Rig:
+    """One plant of the matrix: how to build it, its joint range and its control step.
+
+    ``build()`` returns the plant, which offers ``torque_session()`` (a stepper of
+    :mod:`studylib.control`), ``model_torque(q, qd, qdd)`` (its exact inverse dynamics, friction
+    included: the exact-model reference) and ``mass_matrix(q)``. ``lower``/``upper``: the joint
+    range (rad; m for a prismatic joint) that references are centred in; ``dt``: the plant's
+    simulation and control step (s)."""
+
+    name: str
+    title: str
+    n: int
+    dt: float
+    lower: tuple
+    upper: tuple
+    mass_factor: float = 1.0  # real / nominal mass, for the PD gains from the model's M(q)
+
+    @property
+    def centre(self) -> np.ndarray:
+        return (np.asarray(self.lower) + np.asarray(self.upper)) / 2
+
+    @property
+    def half_range(self) -> np.ndarray:
+        return (np.asarray(self.upper) - np.asarray(self.lower)) / 2
+
+    def build(self):
+        if self.name not in _PLANTS:
+            raise ValueError(f"unknown plant {self.name!r}; accepted: {', '.join(_PLANTS)}")
+        return _PLANTS[self.name]()
+
+    def exact_mass_matrix(self, plant, q) -> np.ndarray:
+        """The plant's true M(q) (the arms' model is nominal: times their mass factor)."""
+        return self.mass_factor * plant.mass_matrix(q)
+
+
+_PLANTS = {"wrist": WristPlant, "mico": MicoPlant, "fetch": FetchPlant}
+
+
+def _rigs() -> dict[str, Rig]:
+    # the ranges the studies draw their targets and waypoints from (04: the limits less the target
+    # margin; 05: Table 1's MICO ranges and Table 2's Fetch ranges inside the hard stops)
+    w = WristParams()
+    wl = np.asarray(w.limits) - w.target_margin
+    mico = MICO_TABLE_RANGES
+    fetch = fetch_ranges(FetchParams().range_margin)
+    return {
+        "wrist": Rig("wrist", "haptic wrist (study 04)", 3, w.dt, tuple(-wl), tuple(wl)),
+        "mico": Rig("mico", "MICO arm (study 05)", 4, MicoParams().dt, *(tuple(v) for v in zip(*mico)),
+                    mass_factor=MicoParams().mass_factor),
+        "fetch": Rig("fetch", "Fetch arm (study 05)", 8, FetchParams().dt, *(tuple(v) for v in zip(*fetch)),
+                     mass_factor=FetchParams().mass_factor),
+    }
+
+
+RIGS = _rigs()
+
+
+# -- references and runs --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class RunSpec:
+    """One recorded run: which plant, which part of the protocol, its wavelength and length."""
+
+    plant: str
+    kind: str          # one of KINDS
+    index: int
+    wavelength: float  # s
+    duration: float    # s
+    amplitude: float   # fraction of each joint's half range
+    record_dt: float   # s between logged samples
+    bandwidth: float   # rad/s of the data-collection PD
+    seed: int
+
+
+def run_specs(P) -> list[RunSpec]:
+    """Every run of the protocol for every plant of ``P.plants``, in a fixed order."""
+    out = []
+    for plant in P.plants:
+        lams = [P.train_wavelengths[i % len(P.train_wavelengths)] for i in range(P.n_train)]
+        parts = [("train", i, lam, P.duration) for i, lam in enumerate(lams)]
+        parts += [("val", 0, P.val_wavelength, P.test_duration), ("test", 0, P.test_wavelength, P.test_duration),
+                  ("ood", 0, P.ood_wavelength, P.test_duration)]
+        out += [RunSpec(plant, kind, i, float(lam), float(d), P.amplitude, P.record_dt, P.data_bandwidth, P.seed)
+                for kind, i, lam, d in parts]
+    return out
+
+
+def reference(spec: RunSpec, rig: Rig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q_ref, qd_ref, qdd_ref), each (N, n), on the plant's step ``rig.dt``: eq. 5's non-periodic
+    smooth random functions, one a joint from the run's own stream, peak ``amplitude`` × the
+    joint's half range about its centre; derivatives by central differences on that grid."""
+    n_steps = int(round(spec.duration / rig.dt))
+    t = np.arange(n_steps) * rig.dt
+    rng = child_stream(spec.seed, "reference", spec.plant, spec.kind, spec.index)
+    f = smooth_random_nonperiodic(t, spec.wavelength, length=spec.duration, n_channels=rig.n, rng=rng)
+    q = rig.centre + scale_to(f, 1.0) * (spec.amplitude * rig.half_range)
+    qd = np.gradient(q, rig.dt, axis=0)
+    return q, qd, np.gradient(qd, rig.dt, axis=0)
+
+
+def pd_gains(rig: Rig, plant, bandwidth: float) -> tuple[np.ndarray, np.ndarray]:
+    """Joint PD gains placing each joint, seen as its diagonal inertia at the range's centre, at
+    ``bandwidth`` rad/s, critically damped (:func:`studylib.control.pd_gains`)."""
+    M = rig.exact_mass_matrix(plant, rig.centre)
+    return control.pd_gains(np.diag(M), bandwidth)
+
+
+def record(spec: RunSpec) -> Dataset:
+    """Simulate one run (:class:`RunSpec`): track its reference with PD + the exact feedforward and
+    log every ``record_dt`` s (q, qd, qdd from the step, the commanded tau; extras: the reference)."""
+    rig = RIGS[spec.plant]
+    plant = rig.build()
+    q_ref, qd_ref, qdd_ref = reference(spec, rig)
+    kp, kd = pd_gains(rig, plant, spec.bandwidth)
+    ff = plant.model_torque(q_ref, qd_ref, qdd_ref)
+    with plant.torque_session() as stepper:
+        tr = control.track(stepper, q_ref, qd_ref, kp, kd, feedforward=ff)
+    every = max(1, int(round(spec.record_dt / rig.dt)))
+    k = np.arange(0, len(q_ref) - 1, every)  # the step after each logged one gives its qdd
+    qdd = (tr.qd[k + 1] - tr.qd[k]) / rig.dt
+    return Dataset(t=k * rig.dt, q=tr.q[k], qd=tr.qd[k], tau=tr.tau[k], qdd=qdd,
+                   extras={"q_ref": q_ref[k], "qd_ref": qd_ref[k], "qdd_ref": qdd_ref[k]},
+                   meta={"plant": spec.plant, "kind": spec.kind, "index": spec.index,
+                         "wavelength": spec.wavelength, "tracking_rmse_rad": tr.rmse()})
+
+
+def _key(spec: RunSpec) -> dict:
+    return {k: getattr(spec, k) for k in spec.__dataclass_fields__}
+
+
+def make_data(P, jobs: int | None = None) -> dict[str, dict[str, list[Dataset]]]:
+    """{plant: {kind: [Dataset, ...]}} for every run of :func:`run_specs`, through the cached map
+    (stored runs loaded, the missing ones simulated on the executor and stored as each finishes)."""
+    specs = run_specs(P)
+    done = Cache(P.data_dir or None).map(f"{NAME}/runs", [_key(s) for s in specs], record, specs, code=__name__,
+                                         jobs=jobs, desc="runs" if P.progress else None,
+                                         encode=Dataset.to_arrays, decode=Dataset.from_arrays)
+    out: dict = {p: {k: [] for k in KINDS} for p in P.plants}
+    for s, ds in zip(specs, done):
+        out[s.plant][s.kind].append(ds)
+    return out
+
+
+def arrays(ds_list: list[Dataset]) -> tuple[np.ndarray, np.ndarray]:
+    """(X, y) = ([q, qd, qdd], tau) stacked over runs."""
+    X = np.vstack([np.hstack([d.q, d.qd, d.qdd]) for d in ds_list])
+    return X, np.vstack([d.tau for d in ds_list])
+
+
+def histories(X: np.ndarray, length: int) -> np.ndarray:
+    """(N, length, d) windows of one run's samples X (N, d), each ending at its own sample (the
+    sequence learner's input: the last ``length`` samples, the newest last). Before the run's
+    first sample the window repeats it, so every sample has a window and nothing crosses runs."""
+    X = np.asarray(X, dtype=float)
+    if length < 1:
+        raise ValueError(f"a history holds at least one sample, got length={length}")
+    padded = np.vstack([np.repeat(X[:1], length - 1, axis=0), X])
+    return np.stack([padded[k:k + len(X)] for k in range(length)], axis=1)
+
+
+def history_arrays(ds_list: list[Dataset], length: int) -> np.ndarray:
+    """:func:`histories` of [q, qd, qdd] of every run, stacked over runs (rows as :func:`arrays`)."""
+    return np.vstack([histories(np.hstack([d.q, d.qd, d.qdd]), length) for d in ds_list])
+
+
+def subset_indices(n_pool: int, n: int, seed: int) -> np.ndarray:
+    """``n`` sorted indices of a pool of ``n_pool`` training samples, drawn without replacement from
+    the stream ``(seed, "subset", n)`` (the same subset for every learner of a plant)."""
+    if n > n_pool:
+        raise ValueError(f"asked for {n} training samples; the pool holds {n_pool}")
+    return np.sort(child_stream(seed, "subset", n).permutation(n_pool)[:n])
+
+
+def training_subset(X: np.ndarray, y: np.ndarray, n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` samples of the training pool (:func:`subset_indices`)."""
+    idx = subset_indices(len(X), n, seed)
+    return X[idx], y[idx]

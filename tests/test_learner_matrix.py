@@ -1,0 +1,143 @@
+"""Study 06: the protocol's pieces against hand-computed cases and the plants' own equations."""
+
+import numpy as np
+import pytest
+
+from studylib import control, studies
+from studylib.params import ParameterError
+from studylib.studies import learner_matrix as lm
+
+
+def test_nrmse_on_a_hand_computed_case():
+    y = np.array([[1.0, 10.0], [-1.0, -10.0], [1.0, 10.0], [-1.0, -10.0]])  # std 1 and 10
+    pred = y + np.array([0.5, 1.0])  # RMSE 0.5 and 1.0
+    assert lm.nrmse(pred, y) == pytest.approx((0.5 / 1 + 1.0 / 10) / 2)
+    assert lm.nrmse(np.zeros_like(y), y) == pytest.approx(1.0)  # predicting the mean (0) scores 1
+    with pytest.raises(ValueError, match="constant"):
+        lm.nrmse(y, np.ones_like(y))
+
+
+@pytest.mark.parametrize("plant", ["wrist", "mico"])
+def test_reference_peaks_at_its_amplitude_inside_the_range(plant):
+    rig = lm.RIGS[plant]
+    spec = lm.RunSpec(plant, "train", 0, 2.0, 4.0, 0.5, 0.01, 20.0, 0)
+    q, qd, qdd = lm.reference(spec, rig)
+    peak = np.abs(q - rig.centre).max(0)
+    np.testing.assert_allclose(peak, 0.5 * rig.half_range, rtol=1e-12)
+    assert np.all(q >= np.asarray(rig.lower)) and np.all(q <= np.asarray(rig.upper))
+    # the derivatives are those of the sampled reference
+    np.testing.assert_allclose(np.gradient(q, rig.dt, axis=0), qd)
+    other = lm.reference(lm.RunSpec(plant, "ood", 0, 2.0, 4.0, 0.5, 0.01, 20.0, 0), rig)[0]
+    assert not np.allclose(other, q), "each run draws from its own stream"
+
+
+@pytest.mark.parametrize("plant", ["wrist", "mico"])
+def test_logged_samples_obey_the_plants_equations(plant):
+    """A logged (q, qd, qdd) -> tau is what the simulated plant did in one step: its exact model
+    (rigid body + viscous + Coulomb) gives the commanded torque wherever every joint moves through
+    the whole step (a joint that reverses inside the step feels the other sign of friction)."""
+    rig = lm.RIGS[plant]
+    ds = lm.record(lm.RunSpec(plant, "train", 0, 2.0, 3.0, 0.5, 0.01, 20.0, 0))
+    assert len(ds) == 300 and ds.meta["tracking_rmse_rad"] < 1e-3
+    model = rig.build()
+    after = ds.qd + ds.qdd * rig.dt
+    moving = np.all((np.abs(ds.qd) > 1e-3) & (np.sign(after) == np.sign(ds.qd)), axis=1)
+    assert moving.mean() > 0.8
+    err = ds.tau[moving] - model.model_torque(ds.q[moving], ds.qd[moving], ds.qdd[moving])
+    assert np.abs(err).max() < 1e-6 * max(1.0, np.abs(ds.tau).max()) + 1e-6
+
+
+def test_arm_torque_session_follows_its_mass_matrix():
+    """From rest, a torque step on the real MICO gives qdd = M_real^-1 (tau - g_real) in the first
+    step (no velocity yet, so no viscous or Coriolis term; tau above the Coulomb level)."""
+    from studylib.plants.arms import MicoPlant
+
+    arm = MicoPlant()
+    q0 = arm.home
+    tau = arm.real_inverse_dynamics(q0, np.zeros(4), np.zeros(4)) + np.array([2.0, 2.0, 1.0, 0.5])
+    with arm.torque_session() as s:
+        s.reset(q0)
+        _, qd1 = s.step(tau.tolist())
+    M = arm.params.mass_factor * arm.mass_matrix(q0)
+    g = arm.real_inverse_dynamics(q0, np.zeros(4), np.zeros(4))
+    fc = np.asarray(arm.params.fc)
+    expected = np.linalg.solve(M, tau - g - fc * np.sign(tau - g))
+    np.testing.assert_allclose(np.asarray(qd1) / arm.params.dt, expected, rtol=2e-3)
+
+
+def test_pd_alone_needs_the_model_and_the_exact_model_tracks():
+    rig = lm.RIGS["mico"]
+    plant = rig.build()
+    spec = lm.RunSpec("mico", "test", 0, 2.0, 2.0, 0.5, 0.01, 20.0, 0)
+    q, qd, qdd = lm.reference(spec, rig)
+    kp, kd = lm.pd_gains(rig, plant, 20.0)
+    with plant.torque_session() as s:
+        pd = control.track(s, q, qd, kp, kd).rmse()
+    with plant.torque_session() as s:
+        exact = control.track(s, q, qd, kp, kd, feedforward=plant.model_torque(q, qd, qdd)).rmse()
+    assert exact < 1e-3 < 0.05 < pd
+
+
+def _params(**kw):
+    return studies.resolve(studies.get(lm.NAME), "ci", kw)
+
+
+@pytest.mark.parametrize("overrides, match", [
+    ({"ood_wavelength": 9.0}, "ood_wavelength"),
+    ({"test_wavelength": 100.0}, "test_wavelength"),
+    ({"sample_sizes": (60, 5000)}, "sample_sizes"),
+    ({"sample_sizes": (60, 60)}, "twice"),
+    ({"rbf_centers": 100}, "rbf_centers"),
+    ({"lm_hidden": 50}, "lm_hidden"),
+    ({"record_dt": 0.0015}, "record_dt"),
+    ({"plants": ("wrist", "wrist")}, "plants"),
+    ({"learners": ("gan",)}, "learners"),
+])
+def test_bad_parameters_are_named(overrides, match):
+    with pytest.raises(ParameterError, match=match):
+        _params(**overrides)
+
+
+def _metrics(delan_ood, mlp_ood, sizes=(100, 400), small=0.5, big=0.2, track=None):
+    plants, learners = ["wrist", "mico"], ["mlp", "delan"]
+    m = {"plants": plants, "learners": learners, "sample_sizes": list(sizes), "n_seeds": 3,
+         "exact": {p: {"test": 0.01, "ood": 0.01} for p in plants}, "nrmse": {}, "tracking": {}}
+    for p in plants:
+        m["nrmse"][p] = {lr: {str(n): {"test": [small if n == min(sizes) else big] * 3,
+                                       "ood": list((delan_ood if lr == "delan" else mlp_ood)[p])}
+                              for n in sizes} for lr in learners}
+        m["tracking"][p] = {"pd": 1.0, "exact": 0.01, **{lr: (track or [0.5, 0.4, 0.6]) for lr in learners}}
+    return m
+
+
+def _verdict(m, cid):
+    return {v.id: v for v in lm.claims(m)}[cid].verdict
+
+
+def test_structure_claim_needs_every_plant_and_the_seed_interval():
+    good = {"wrist": [0.10, 0.11, 0.12], "mico": [0.2, 0.21, 0.22]}
+    mlp = {"wrist": [0.30, 0.31, 0.32], "mico": [0.5, 0.52, 0.51]}
+    assert _verdict(_metrics(good, mlp), "structure_helps_ood_every_plant") == "holds"
+    one_worse = {"wrist": good["wrist"], "mico": [0.8, 0.81, 0.82]}
+    assert _verdict(_metrics(one_worse, mlp), "structure_helps_ood_every_plant") == "fails"
+    overlapping = {"wrist": [0.1, 0.5, 0.3], "mico": good["mico"]}
+    assert _verdict(_metrics(overlapping, mlp), "structure_helps_ood_every_plant") in ("partial", "fails")
+
+
+def test_more_data_claim_is_untestable_on_one_size_and_fails_when_error_rises():
+    ood = {"wrist": [0.1, 0.1, 0.1], "mico": [0.1, 0.1, 0.1]}
+    assert _verdict(_metrics(ood, ood, sizes=(100,)), "more_data_helps_every_learner") == "untestable"
+    assert _verdict(_metrics(ood, ood, small=0.2, big=0.5), "more_data_helps_every_learner") == "fails"
+
+
+def test_feedforward_claim_fails_when_one_model_tracks_worse_than_pd():
+    ood = {"wrist": [0.1, 0.1, 0.1], "mico": [0.1, 0.1, 0.1]}
+    assert _verdict(_metrics(ood, ood), "learned_feedforward_beats_pd") == "holds"
+    assert _verdict(_metrics(ood, ood, track=[1.5, 1.4, 1.6]), "learned_feedforward_beats_pd") == "fails"
+
+
+def test_rank_correlation_is_untestable_below_four_points_and_exact_on_a_monotone_set():
+    assert np.isnan(lm.spearman([("a", "b", 1.0, 1.0)] * 3))
+    pts = [("p", str(i), x, y) for i, (x, y) in enumerate([(0.1, 0.2), (0.2, 0.3), (0.3, 0.5), (0.4, 0.9)])]
+    assert lm.spearman(pts) == pytest.approx(1.0)
+    assert lm.spearman([(p, lr, x, -y) for p, lr, x, y in pts]) == pytest.approx(-1.0)
