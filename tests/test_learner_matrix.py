@@ -47,6 +47,24 @@ def test_logged_samples_obey_the_plants_equations(plant):
     assert np.abs(err).max() < 1e-6 * max(1.0, np.abs(ds.tau).max()) + 1e-6
 
 
+def test_the_flexure_joins_through_its_own_loop_and_its_white_box_model_misses_its_unmodelled_forces():
+    """The five-bar logs its true state under its own encoder PD; its reference model (white box, no
+    offsets, no cable effects) explains most of the force but not all of it."""
+    rig = lm.RIGS["flexure"]
+    ds = lm.record(lm.RunSpec("flexure", "train", 0, 1.0, 1.5, 0.5, 0.01, 20.0, 0))
+    assert len(ds) == 150 and ds.meta["tracking_rmse_rad"] < 0.01
+    plant = rig.build()
+    e = lm.nrmse(rig.exact_torque(plant, ds.q, ds.qd, ds.qdd), ds.tau)
+    assert 1e-3 < e < 0.5
+    # closed loop through the same path as every model: its own PD alone, then with the white box
+    spec = lm.RunSpec("flexure", "test", 0, 1.0, 1.5, 0.5, 0.01, 20.0, 0)
+    q, qd, qdd = (a[::100] for a in lm.reference(spec, rig))  # at the logged samples, as a model gives it
+    ff = rig.exact_torque(plant, q, qd, qdd)
+    pd = lm.track_one({"spec": spec, "feedforward": None, "bandwidth": 20.0})["rmse"]
+    with_model = lm.track_one({"spec": spec, "feedforward": ff, "bandwidth": 20.0})["rmse"]
+    assert with_model < pd
+
+
 def test_arm_torque_session_follows_its_mass_matrix():
     """From rest, a torque step on the real MICO gives qdd = M_real^-1 (tau - g_real) in the first
     step (no velocity yet, so no viscous or Coriolis term; tau above the Coulomb level)."""

@@ -28,7 +28,7 @@ from .data import (KINDS, NAME, RIGS, Rig, RunSpec, arrays, histories, history_a
                    reference, run_specs, subset_indices, training_subset)
 from .figures import (cost_rows, nrmse_rows, plot_nrmse_heatmap, plot_sample_efficiency, plot_tracking_vs_offline,
                       protocol_rows, tracking_rows)
-from .models import (ALL, BATCHED, LEARNERS, TITLES, Cell, cells, closed_loop, collect_metrics, cost_timings, delan_scales,
+from .models import (ALL, BATCHED, LEARNERS, TITLES, Cell, capped_cells, cells, closed_loop, collect_metrics, cost_timings, delan_scales,
                      exact_scores, fit_cell, fit_cells, fit_learner, make_learner, metric_numbers, nrmse, seeds_of, train_config,
                      track_one)
 
@@ -102,7 +102,7 @@ class Params(StudyParams):
 PROFILES = {
     "ci": dict(sample_sizes=(60, 150), n_train=1, duration=4.0, test_duration=3.0,
                n_seeds=2, hidden=16, max_epochs=4, patience=2, lm_hidden=4, lm_max_epochs=3, rbf_centers=20, progress=False),
-    "paper": dict(plants=("wrist", "mico", "fetch"), sample_sizes=(250, 1000, 4000, 16000), n_train=24,
+    "paper": dict(plants=("wrist", "mico", "fetch", "flexure"), sample_sizes=(250, 1000, 4000, 16000), n_train=24,
                   test_duration=20.0, n_seeds=5),
 }
 
@@ -134,7 +134,7 @@ STUDY = Study(
 __all__ = [
     "NAME", "STUDY", "Params", "PROFILES", "KINDS", "RIGS", "Rig", "RunSpec", "run_specs", "reference", "pd_gains",
     "record", "make_data", "arrays", "histories", "history_arrays", "subset_indices", "training_subset",
-    "BATCHED", "fit_learner", "LEARNERS", "ALL", "TITLES", "Cell", "cells", "nrmse",
+    "BATCHED", "fit_learner", "capped_cells", "LEARNERS", "ALL", "TITLES", "Cell", "cells", "nrmse",
     "train_config", "seeds_of", "make_learner", "delan_scales", "fit_cell", "fit_cells", "exact_scores",
     "track_one", "closed_loop", "collect_metrics", "metric_numbers", "cost_timings", "CLAIMS", "claims", "RANK_CORRELATION",
     "MIN_POINTS", "spearman", "tracking_points", "protocol_rows", "plot_nrmse_heatmap", "plot_sample_efficiency",

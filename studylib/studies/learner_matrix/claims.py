@@ -137,6 +137,6 @@ def claims(m: dict) -> list[claims_engine.Verdict]:
             for p in plants for lr in learners}
     ex = "; ".join(f"{p} {m['exact'][p]['test']:.3g}" for p in plants)
     out.append(CLAIMS["exact_model_is_the_floor"].evaluate(
-        vals, note=f"The exact model's test NRMSE: {ex} (its only error is Coulomb friction at the "
-                   "instants a joint reverses, where the model takes 0 and the plant holds)."))
+        vals, note=f"The exact model's test NRMSE: {ex} (its Coulomb term takes 0 where a joint is at rest or "
+                   "reverses inside a step, where the plant's friction holds or switches sign)."))
     return out

@@ -30,6 +30,7 @@ from ... import control
 from ...cache import Cache
 from ...dataset import Dataset
 from ...plants.arms import MICO_TABLE_RANGES, FetchParams, FetchPlant, MicoParams, MicoPlant, fetch_ranges
+from ...plants.flexure import FlexureParams, FlexurePlant
 from ...plants.wrist import WristParams, WristPlant
 from ...seeds import child_stream
 from ...trajectories import scale_to, smooth_random_nonperiodic
@@ -41,13 +42,16 @@ KINDS = ("train", "val", "test", "ood")
 # -- the rigs: what the protocol needs of each plant ----------------------------------------------
 @dataclass(frozen=True)
 class Rig:
-    """One plant of the matrix: how to build it, its joint range and its control step.
+    """One plant of the matrix: how to build it, its joint range, its control step and its loop.
 
-    ``build()`` returns the plant, which offers ``torque_session()`` (a stepper of
-    :mod:`studylib.control`), ``model_torque(q, qd, qdd)`` (its exact inverse dynamics, friction
-    included: the exact-model reference) and ``mass_matrix(q)``. ``lower``/``upper``: the joint
-    range (rad; m for a prismatic joint) that references are centred in; ``dt``: the plant's
-    simulation and control step (s)."""
+    ``build()`` returns the plant. ``loop="torque"``: the plant offers ``torque_session()`` (a
+    stepper of :mod:`studylib.control`, driven by joint PD at the protocol's bandwidth) and
+    ``model_torque(q, qd, qdd)``, its exact inverse dynamics with friction (the exact-model
+    reference). ``loop="flexure"``: the five-bar of study 01 runs its own loop, PD on its quantised
+    encoders with study 01's gains (``dataset(q_ref, feedforward)``), forces F in N on its levers;
+    its reference model is the white-box rigid model (``inverse_dynamics``: no force offsets, none
+    of the plant's unmodelled effects). ``lower``/``upper``: the joint range (rad; m for a
+    prismatic joint) that references are centred in; ``dt``: the plant's step (s)."""
 
     name: str
     title: str
@@ -56,6 +60,7 @@ class Rig:
     lower: tuple
     upper: tuple
     mass_factor: float = 1.0  # real / nominal mass, for the PD gains from the model's M(q)
+    loop: str = "torque"
 
     @property
     def centre(self) -> np.ndarray:
@@ -70,12 +75,19 @@ class Rig:
             raise ValueError(f"unknown plant {self.name!r}; accepted: {', '.join(_PLANTS)}")
         return _PLANTS[self.name]()
 
+    def exact_torque(self, plant, q, qd, qdd) -> np.ndarray:
+        """The reference model's torques (forces) for a motion: the plant's exact inverse dynamics
+        (``model_torque``) where it has one, else its white-box model (the flexure)."""
+        if self.loop == "flexure":
+            return plant.inverse_dynamics(q, qd, qdd)
+        return plant.model_torque(q, qd, qdd)
+
     def exact_mass_matrix(self, plant, q) -> np.ndarray:
         """The plant's true M(q) (the arms' model is nominal: times their mass factor)."""
         return self.mass_factor * plant.mass_matrix(q)
 
 
-_PLANTS = {"wrist": WristPlant, "mico": MicoPlant, "fetch": FetchPlant}
+_PLANTS = {"wrist": WristPlant, "mico": MicoPlant, "fetch": FetchPlant, "flexure": FlexurePlant}
 
 
 def _rigs() -> dict[str, Rig]:
@@ -85,12 +97,16 @@ def _rigs() -> dict[str, Rig]:
     wl = np.asarray(w.limits) - w.target_margin
     mico = MICO_TABLE_RANGES
     fetch = fetch_ranges(FetchParams().range_margin)
+    # the five-bar: the arm angles (rad) of the corners of study 01's ±30 mm square are ±0.29 rad
+    flex = (-0.29, 0.29)
     return {
         "wrist": Rig("wrist", "haptic wrist (study 04)", 3, w.dt, tuple(-wl), tuple(wl)),
         "mico": Rig("mico", "MICO arm (study 05)", 4, MicoParams().dt, *(tuple(v) for v in zip(*mico)),
                     mass_factor=MicoParams().mass_factor),
         "fetch": Rig("fetch", "Fetch arm (study 05)", 8, FetchParams().dt, *(tuple(v) for v in zip(*fetch)),
                      mass_factor=FetchParams().mass_factor),
+        "flexure": Rig("flexure", "flexure five-bar (study 01)", 2, FlexureParams().dt, (flex[0],) * 2, (flex[1],) * 2,
+                       loop="flexure"),
     }
 
 
@@ -146,23 +162,35 @@ def pd_gains(rig: Rig, plant, bandwidth: float) -> tuple[np.ndarray, np.ndarray]
     return control.pd_gains(np.diag(M), bandwidth)
 
 
+def run_loop(rig: Rig, plant, q_ref, qd_ref, feedforward, bandwidth: float) -> dict:
+    """Track a reference on the plant's own step: PD (+ ``feedforward``, (N, n) or None) and return
+    the true ``q``, ``qd`` and the commanded ``tau`` at every step, and the tracking RMSE (rad).
+    A torque plant runs :func:`studylib.control.track` at ``bandwidth``; the flexure its own loop."""
+    if rig.loop == "flexure":
+        ds = plant.dataset(q_ref, feedforward=feedforward, progress=False)
+        q = ds.extras["q_true"]
+        return {"q": q, "qd": ds.qd, "tau": ds.tau, "rmse": float(np.sqrt(np.mean((q - q_ref) ** 2)))}
+    kp, kd = pd_gains(rig, plant, bandwidth)
+    with plant.torque_session() as stepper:
+        tr = control.track(stepper, q_ref, qd_ref, kp, kd, feedforward=feedforward)
+    return {"q": tr.q, "qd": tr.qd, "tau": tr.tau, "rmse": tr.rmse()}
+
+
 def record(spec: RunSpec) -> Dataset:
-    """Simulate one run (:class:`RunSpec`): track its reference with PD + the exact feedforward and
-    log every ``record_dt`` s (q, qd, qdd from the step, the commanded tau; extras: the reference)."""
+    """Simulate one run (:class:`RunSpec`): track its reference with PD + the reference model's
+    feedforward and log every ``record_dt`` s (q, qd, qdd from the step, the commanded tau; extras:
+    the reference)."""
     rig = RIGS[spec.plant]
     plant = rig.build()
     q_ref, qd_ref, qdd_ref = reference(spec, rig)
-    kp, kd = pd_gains(rig, plant, spec.bandwidth)
-    ff = plant.model_torque(q_ref, qd_ref, qdd_ref)
-    with plant.torque_session() as stepper:
-        tr = control.track(stepper, q_ref, qd_ref, kp, kd, feedforward=ff)
+    r = run_loop(rig, plant, q_ref, qd_ref, rig.exact_torque(plant, q_ref, qd_ref, qdd_ref), spec.bandwidth)
     every = max(1, int(round(spec.record_dt / rig.dt)))
     k = np.arange(0, len(q_ref) - 1, every)  # the step after each logged one gives its qdd
-    qdd = (tr.qd[k + 1] - tr.qd[k]) / rig.dt
-    return Dataset(t=k * rig.dt, q=tr.q[k], qd=tr.qd[k], tau=tr.tau[k], qdd=qdd,
+    qdd = (r["qd"][k + 1] - r["qd"][k]) / rig.dt
+    return Dataset(t=k * rig.dt, q=r["q"][k], qd=r["qd"][k], tau=r["tau"][k], qdd=qdd,
                    extras={"q_ref": q_ref[k], "qd_ref": qd_ref[k], "qdd_ref": qdd_ref[k]},
                    meta={"plant": spec.plant, "kind": spec.kind, "index": spec.index,
-                         "wavelength": spec.wavelength, "tracking_rmse_rad": tr.rmse()})
+                         "wavelength": spec.wavelength, "tracking_rmse_rad": r["rmse"]})
 
 
 def _key(spec: RunSpec) -> dict:

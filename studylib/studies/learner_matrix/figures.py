@@ -11,7 +11,7 @@ from .claims import tracking_points
 from .data import RIGS
 from .models import TITLES
 
-_MARKERS = {"wrist": "o", "mico": "s", "fetch": "^"}
+_MARKERS = {"wrist": "o", "mico": "s", "fetch": "^", "flexure": "D"}
 _COLOURS = {"mlp": "C0", "lstm": "C4", "lm": "C2", "rbf": "C3", "delan": "C1", "delan_friction": "C5",
             "delan_fnn": "C6", "residual": "C9", "exact": "k"}
 
@@ -126,9 +126,10 @@ def nrmse_rows(m: dict) -> tuple[list, list]:
                 for part in ("test", "ood"):
                     q = quantity(m["nrmse"][p][lr][str(n)][part])
                     cells.append(f"{q.mean:.3g} ± {(q.hi - q.lo) / 2:.2g}")
-                rows.append((p, TITLES[lr], f"{n:,}", *cells))
-        rows.append((p, TITLES["exact"], "—", f"{m['exact'][p]['test']:.3g}", f"{m['exact'][p]['ood']:.3g}"))
-    return ["plant", "learner", "samples", "test NRMSE", "OOD NRMSE"], rows
+                ep = m["epochs"][p][lr][str(n)]
+                rows.append((p, TITLES[lr], f"{n:,}", *cells, "—" if not any(ep) else f"{min(ep):.0f}-{max(ep):.0f}"))
+        rows.append((p, TITLES["exact"], "—", f"{m['exact'][p]['test']:.3g}", f"{m['exact'][p]['ood']:.3g}", "—"))
+    return ["plant", "learner", "samples", "test NRMSE", "OOD NRMSE", "epochs (seeds' range)"], rows
 
 
 def tracking_rows(m: dict) -> tuple[list, list]:

@@ -44,13 +44,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ... import control
 from ...cache import Cache, array_digest
 from ...learners import DeLaNRegressor, LMMLPRegressor, LSTMRegressor, MLPRegressor, RBFRegressor
 from ...learners.delan_variants import DeLaNFNNRegressor, FrictionDeLaNRegressor
 from ...seeds import child_seed
 from ...trainer import TrainConfig
-from .data import KINDS, NAME, RIGS, arrays, histories, history_arrays, pd_gains, reference, run_specs, subset_indices
+from .data import KINDS, NAME, RIGS, arrays, histories, history_arrays, reference, run_loop, run_specs, subset_indices
 
 LEARNERS = ("mlp", "lstm", "lm", "rbf", "delan", "delan_friction", "delan_fnn", "residual")  # trained
 ALL = (*LEARNERS, "exact")  # "exact": the plant's model
@@ -109,7 +108,9 @@ def make_learner(P, learner: str, n: int, seed, scales: dict):
 
 def fit_learner(P, learner: str, n: int, seeds: tuple, train: dict, val: dict):
     """Fit every seed of ``learner`` on ``train`` (validated on ``val``; each a dict of ``X``, ``y``
-    and, for the LSTM, ``seq``); returns ``predict(part) -> (S, N, n)`` for a dict like them.
+    and, for the LSTM, ``seq``). Returns ``(predict, epochs)``: ``predict(part) -> (S, N, n)`` for a
+    dict like them, and the epochs each seed trained (0 for the RBF network's closed form; for
+    ``residual``, its DeLaN's plus its MLP's).
 
     ``residual`` (paper 01, section 3.4): DeLaN's seeds first, then one MLP a seed on that seed's
     residual y − DeLaN(X), validated on the same residual of the validation run; the prediction is
@@ -118,16 +119,23 @@ def fit_learner(P, learner: str, n: int, seeds: tuple, train: dict, val: dict):
     scales = delan_scales(X, y, n)
     if learner in BATCHED:
         model = make_learner(P, learner, n, seeds, scales).fit(X, y, val["X"], val["y"])
-        return lambda part: model.predict_all(part["X"])
+        return (lambda part: model.predict_all(part["X"])), [h.epochs_run for h in model.histories_]
     if learner == "residual":
         lnn = make_learner(P, "delan", n, seeds, scales).fit(X, y, val["X"], val["y"])
         base, base_val = lnn.predict_all(X), lnn.predict_all(val["X"])
         fnns = [make_learner(P, "mlp", n, s, scales).fit(X, y - base[k], val["X"], val["y"] - base_val[k])
                 for k, s in enumerate(seeds)]
-        return lambda part: lnn.predict_all(part["X"]) + np.stack([f.predict(part["X"]) for f in fnns])
+        epochs = [h.epochs_run + f.history_.epochs_run for h, f in zip(lnn.histories_, fnns)]
+        return (lambda part: lnn.predict_all(part["X"]) + np.stack([f.predict(part["X"]) for f in fnns])), epochs
     key = "seq" if learner == "lstm" else "X"
     models = [make_learner(P, learner, n, s, scales).fit(train[key], y, val[key], val["y"]) for s in seeds]
-    return lambda part: np.stack([m.predict(part[key]) for m in models])
+    epochs = [0 if learner == "rbf" else m.history_.epochs_run for m in models]
+    return (lambda part: np.stack([m.predict(part[key]) for m in models])), epochs
+
+
+# relative cost of a cell a sample and joint (measured in the first default runs), to start the
+# dearest cells first so that both workers stay busy to the end
+_COST = {"rbf": 0.05, "mlp": 1, "lm": 2, "lstm": 3, "delan": 4, "residual": 5, "delan_friction": 8, "delan_fnn": 8}
 
 
 def delan_scales(X: np.ndarray, y: np.ndarray, n: int) -> dict:
@@ -156,12 +164,11 @@ def fit_cell(job: dict) -> dict:
     feedforward each seed gives on the test run's reference, and the costs (wall clock)."""
     P, cell, data = job["P"], job["cell"], job["data"]
     n = RIGS[cell.plant].n
-    idx = subset_indices(len(data["train"]["X"]), cell.samples, P.seed)
-    train = {k: v[idx] for k, v in data["train"].items()}
+    train = data["train"]  # the cell's subset of the pool (:func:`_cell_data`)
     seeds = seeds_of(P, cell.plant, cell.learner)
     t0 = time.perf_counter()
-    predict = fit_learner(P, cell.learner, n, seeds, train, data["val"])
-    out = {"train_s": np.float64(time.perf_counter() - t0)}
+    predict, epochs = fit_learner(P, cell.learner, n, seeds, train, data["val"])
+    out = {"train_s": np.float64(time.perf_counter() - t0), "epochs": np.array(epochs, dtype=float)}
     for part in ("test", "ood"):
         t1 = time.perf_counter()
         pred = predict(data[part])
@@ -191,6 +198,15 @@ def job_data(runs: dict, P) -> dict[str, dict]:
     return out
 
 
+def _cell_data(d: dict, cell: Cell, seed: int) -> dict:
+    """What a cell's task needs of its plant's data: its training subset of the pool
+    (:func:`~.data.subset_indices`), the other parts whole, the histories only for the LSTM."""
+    idx = subset_indices(len(d["train"]["X"]), cell.samples, seed)
+    out = {part: {k: v for k, v in arrs.items() if k != "seq" or cell.learner == "lstm"} for part, arrs in d.items()}
+    out["train"] = {k: v[idx] for k, v in out["train"].items()}
+    return out
+
+
 def fit_cells(P, runs: dict) -> dict[Cell, dict]:
     """Every cell of :func:`cells` through the cached map (stored cells loaded, the others trained
     on the executor and stored as each finishes: an interrupted run resumes)."""
@@ -200,9 +216,9 @@ def fit_cells(P, runs: dict) -> dict[Cell, dict]:
              "runs": array_digest([data[c.plant][part][k] for part in ("train", "val") for k in ("X", "y")])}
             for c in todo]
     # the largest first: the two cores stay busy to the end
-    cost = [c.samples * (20 if c.learner.startswith(("delan", "residual")) else 1) * RIGS[c.plant].n for c in todo]
+    cost = [c.samples * _COST[c.learner] * RIGS[c.plant].n for c in todo]
     order = list(np.argsort(cost)[::-1])
-    jobs = [{"P": P, "cell": todo[i], "data": data[todo[i].plant]} for i in order]
+    jobs = [{"P": P, "cell": todo[i], "data": _cell_data(data[todo[i].plant], todo[i], P.seed)} for i in order]
     done = Cache(P.data_dir or None).map(f"{NAME}/cells", [keys[i] for i in order], fit_cell, jobs, code=__name__,
                                          desc="cells" if P.progress else None)
     return {todo[i]: r for i, r in zip(order, done)}
@@ -217,36 +233,37 @@ def protocol_key(P) -> dict:
 
 # -- the exact model, and the closed loop ----------------------------------------------------------
 def exact_scores(P, runs: dict) -> dict[str, dict]:
-    """Per plant: the exact model's NRMSE on the test and OOD runs and its test-run feedforward."""
+    """Per plant: the reference model's NRMSE on the test and OOD runs and its test-run
+    feedforward (:meth:`~.data.Rig.exact_torque`)."""
     out = {}
     for plant in P.plants:
-        model = RIGS[plant].build()
+        rig = RIGS[plant]
+        model = rig.build()
         r = {}
         for part in ("test", "ood"):
             ds = runs[plant][part][0]
-            r[f"nrmse_{part}"] = nrmse(model.model_torque(ds.q, ds.qd, ds.qdd), ds.tau)
+            r[f"nrmse_{part}"] = nrmse(rig.exact_torque(model, ds.q, ds.qd, ds.qdd), ds.tau)
         t = runs[plant]["test"][0]
-        r["feedforward"] = model.model_torque(t.extras["q_ref"], t.extras["qd_ref"], t.extras["qdd_ref"])
+        r["feedforward"] = rig.exact_torque(model, t.extras["q_ref"], t.extras["qd_ref"], t.extras["qdd_ref"])
         out[plant] = r
     return out
 
 
 def track_one(job: dict) -> dict:
     """One closed-loop run: PD at ``bandwidth`` plus ``feedforward`` (given at the logged samples of the
-    test run, linearly interpolated to the plant's step) along the test run's reference."""
+    test run, linearly interpolated to the plant's step) along the test run's reference
+    (:func:`~.data.run_loop`)."""
     spec, ff = job["spec"], job["feedforward"]
     rig = RIGS[spec.plant]
     plant = rig.build()
     q_ref, qd_ref, _ = reference(spec, rig)
     every = max(1, int(round(spec.record_dt / rig.dt)))
-    kp, kd = pd_gains(rig, plant, job["bandwidth"])
     ff_dense = None
     if ff is not None:  # given at the logged samples (steps 0, every, ...): linear in between
         steps, at = np.arange(len(q_ref)), np.arange(len(ff)) * every
         ff_dense = np.stack([np.interp(steps, at, ff[:, j]) for j in range(ff.shape[1])], axis=1)
-    with plant.torque_session() as stepper:
-        tr = control.track(stepper, q_ref, qd_ref, kp, kd, feedforward=ff_dense)
-    return {"rmse": np.float64(tr.rmse()), "rmse_joint": tr.rmse_joint()}
+    r = run_loop(rig, plant, q_ref, qd_ref, ff_dense, job["bandwidth"])
+    return {"rmse": np.float64(r["rmse"]), "rmse_joint": np.sqrt(np.mean((r["q"] - q_ref) ** 2, axis=0))}
 
 
 def closed_loop(P, runs: dict, fits: dict, exact: dict) -> dict[str, dict]:
@@ -281,17 +298,18 @@ def closed_loop(P, runs: dict, fits: dict, exact: dict) -> dict[str, dict]:
 def collect_metrics(P, runs: dict, fits: dict, exact: dict, loop: dict) -> dict:
     """The numbers results.json keeps (every one reproduced by a rerun; costs go to timings)."""
     m = {"plants": list(P.plants), "learners": list(P.learners), "sample_sizes": list(P.sample_sizes),
-         "n_seeds": P.n_seeds, "nrmse": {}, "exact": {}, "tracking": loop,
+         "n_seeds": P.n_seeds, "nrmse": {}, "epochs": {}, "exact": {}, "tracking": loop,
          "data": {p: {"train_samples": int(len(arrays(runs[p]["train"])[0])),
                       "collection_tracking_rmse": float(np.mean([d.meta["tracking_rmse_rad"]
                                                                  for k in runs[p] for d in runs[p][k]]))}
                   for p in P.plants}}
     for p in P.plants:
         m["exact"][p] = {part: float(exact[p][f"nrmse_{part}"]) for part in ("test", "ood")}
-        m["nrmse"][p] = {}
+        m["nrmse"][p], m["epochs"][p] = {}, {}
         for lr in P.learners:
             m["nrmse"][p][lr] = {str(n): {part: fits[Cell(p, lr, n)][f"nrmse_{part}"].tolist() for part in ("test", "ood")}
                                  for n in P.sample_sizes}
+            m["epochs"][p][lr] = {str(n): fits[Cell(p, lr, n)]["epochs"].tolist() for n in P.sample_sizes}
     return m
 
 
@@ -308,3 +326,15 @@ def metric_numbers(m: dict) -> dict:
     """The part of :func:`collect_metrics` that results.json's ``metrics`` holds: numbers only (the
     plant and learner names are the keys of its tables, and the run's parameters)."""
     return {k: v for k, v in m.items() if k not in ("plants", "learners")}
+
+
+def capped_cells(P, fits: dict) -> list[str]:
+    """The cells where a seed trained to the epoch cap instead of stopping early (the stopping rule
+    then did not decide; the notebook names them)."""
+    out = []
+    for c, r in fits.items():
+        if c.learner in BATCHED or c.learner in ("lstm", "residual"):
+            cap = P.max_epochs * (2 if c.learner == "residual" else 1)
+            if np.any(np.asarray(r["epochs"]) >= cap):
+                out.append(f"{c.plant}/{c.learner}/{c.samples}")
+    return out
