@@ -11,6 +11,7 @@ from .claims import tracking_points
 from .data import RIGS
 from .models import TITLES
 
+FLOOR = 1e-4  # NRMSE below this (an exact model on its own data) is drawn at it, marked as clipped
 _MARKERS = {"wrist": "o", "mico": "s", "fetch": "^", "flexure": "D"}
 _COLOURS = {"mlp": "C0", "lstm": "C4", "lm": "C2", "rbf": "C3", "delan": "C1", "delan_friction": "C5",
             "delan_fnn": "C6", "residual": "C9", "exact": "k"}
@@ -67,6 +68,7 @@ def plot_nrmse_heatmap(m: dict):
                 ax.text(j, i, f"{G[i, j]:.3g}", ha="center", va="center", fontsize=8,
                         color="white" if norm is not None and norm(G[i, j]) > 0.6 else "black")
         ax.set_title(title)
+        ax.grid(False)
     fig.colorbar(im, ax=axes, label="NRMSE (torque RMSE / std, joint mean)")
     fig.suptitle(f"Every learner on every plant, {int(max(m['sample_sizes'])):,} training samples, "
                  f"mean of {m['n_seeds']} seeds")
@@ -76,7 +78,8 @@ def plot_nrmse_heatmap(m: dict):
 def plot_sample_efficiency(m: dict):
     """Test NRMSE against training samples, one panel a plant, mean and 95 % interval over seeds."""
     plants = m["plants"]
-    fig, axes = plt.subplots(1, len(plants), figsize=(3.6 * len(plants), 3.4), constrained_layout=True, squeeze=False)
+    fig, axes = plt.subplots(1, len(plants), figsize=(3.6 * len(plants) + 2.6, 3.4), layout="constrained",
+                             squeeze=False)
     sizes = m["sample_sizes"]
     for ax, p in zip(axes[0], plants):
         for lr in m["learners"]:
@@ -84,13 +87,21 @@ def plot_sample_efficiency(m: dict):
             mean = np.array([q.mean for q in qs])
             ax.plot(sizes, mean, "o-", color=_COLOURS[lr], label=TITLES[lr])
             ax.fill_between(sizes, [q.lo for q in qs], [q.hi for q in qs], color=_COLOURS[lr], alpha=0.2)
-        ax.axhline(m["exact"][p]["test"], color="k", ls="--", lw=1, label=TITLES["exact"])
+        ex = m["exact"][p]["test"]
+        ax.axhline(max(ex, FLOOR), color="k", ls="--", lw=1,
+                   label=TITLES["exact"] + (f" (≈ 0, drawn at {FLOOR:g})" if ex < FLOOR else ""))
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("training samples")
         ax.set_title(RIGS[p].title)
     axes[0][0].set_ylabel("test NRMSE")
-    axes[0][-1].legend(fontsize=8)
+    handles, labels = [], []
+    for ax in axes[0]:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
+    fig.legend(handles, labels, fontsize=8, loc="outside right center")
     fig.suptitle("Sample efficiency (shaded: 95 % interval over seeds)")
     return fig
 
@@ -98,20 +109,25 @@ def plot_sample_efficiency(m: dict):
 def plot_tracking_vs_offline(m: dict):
     """Closed-loop tracking error (relative to PD alone) against offline test NRMSE, one point per
     (learner, plant)."""
-    fig, ax = plt.subplots(figsize=(5.6, 4.2), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(8.4, 4.2), layout="constrained")
     for p, lr, x, y in tracking_points(m):
         ax.scatter(x, y, marker=_MARKERS.get(p, "o"), color=_COLOURS[lr], s=40)
+    clipped = False
     for p in m["plants"]:
-        ax.scatter(m["exact"][p]["test"], m["tracking"][p]["exact"] / m["tracking"][p]["pd"],
+        x = m["exact"][p]["test"]
+        clipped |= x < FLOOR
+        ax.scatter(max(x, FLOOR), m["tracking"][p]["exact"] / m["tracking"][p]["pd"],
                    marker=_MARKERS.get(p, "o"), color="k", s=40)
     ax.axhline(1.0, color="grey", ls=":", lw=1)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("offline test NRMSE")
     ax.set_ylabel("tracking RMSE / PD alone")
-    handles = [plt.Line2D([], [], ls="", marker="o", color=_COLOURS[lr], label=TITLES[lr]) for lr in [*m["learners"], "exact"]]
+    handles = [plt.Line2D([], [], ls="", marker="o", color=_COLOURS[lr],
+                          label=TITLES[lr] + (f" (NRMSE < {FLOOR:g} drawn at it)" if lr == "exact" and clipped else ""))
+               for lr in [*m["learners"], "exact"]]
     handles += [plt.Line2D([], [], ls="", marker=_MARKERS.get(p, "o"), color="grey", label=RIGS[p].name) for p in m["plants"]]
-    ax.legend(handles=handles, fontsize=8, ncol=2)
+    fig.legend(handles=handles, fontsize=8, loc="outside right center")
     ax.set_title("Does offline accuracy predict closed-loop value?\n(dotted: PD alone)")
     return fig
 
