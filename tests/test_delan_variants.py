@@ -13,13 +13,7 @@ from studylib.trainer import TrainConfig
 M, K, B, C = 0.5, 2.0, 0.3, 0.2  # a 1-DOF plant: F = M q'' + K q + B q' + C sign(q')
 
 
-@pytest.fixture(autouse=True, scope="module")
-def _one_thread():
-    """One torch thread (as tests/test_delan.py): two on a loaded 2-core machine are many times slower."""
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")  # tests/conftest.py
 
 
 def _plant_data(n=1000, seed=0):

@@ -19,13 +19,7 @@ from studylib.adversarial import AdversarialStep, train_adversarial
 from studylib.trainer import TrainConfig, set_seed
 
 
-@pytest.fixture(autouse=True, scope="module")
-def _one_thread():
-    """Tiny nets: one thread is faster than two and immune to the other jobs on the machine."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")  # tests/conftest.py
 
 
 def _cfg(**kw):
