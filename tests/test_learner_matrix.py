@@ -109,11 +109,32 @@ def _params(**kw):
     ({"lm_hidden": 50}, "lm_hidden"),
     ({"record_dt": 0.0015}, "record_dt"),
     ({"plants": ("wrist", "wrist")}, "plants"),
-    ({"learners": ("gan",)}, "learners"),
+    ({"learners": ("svm",)}, "learners"),
 ])
 def test_bad_parameters_are_named(overrides, match):
     with pytest.raises(ParameterError, match=match):
         _params(**overrides)
+
+
+def test_the_gan_is_study_05s_cgan_under_the_matrix_stopping_rule(one_torch_thread):
+    """The GAN cell is paper 05's CGAN (eq. 8, no supervised term, LeakyReLU 0.1) at the matrix's
+    size and stopping rule, and its prediction is the generator's best-validation epoch."""
+    P = _params()
+    g = lm.make_learner(P, "gan", 3, 7, {})
+    assert (g.kind, g.sigma, g.l2_weight, g.activation, g.negative_slope) == ("cgan", P.gan_sigma, 0.0, "leaky_relu", 0.1)
+    assert (g.hidden_layers, g.hidden, g.config.patience, g.config.epochs) == (P.layers, P.hidden, P.patience, P.max_epochs)
+    rng = np.random.default_rng(0)
+    X, Xv = rng.normal(size=(200, 9)), rng.normal(size=(80, 9))
+    y, yv = X[:, :3] * 2.0, Xv[:, :3] * 2.0
+    predict, epochs = lm.fit_learner(P.replace(max_epochs=12, patience=3), "gan", 3, (1, 2),
+                                     {"X": X, "y": y}, {"X": Xv, "y": yv})
+    pred = predict({"X": Xv})
+    assert pred.shape == (2, 80, 3) and all(1 <= e <= 12 for e in epochs)
+    g = lm.make_learner(P.replace(max_epochs=12, patience=3), "gan", 3, 1, {}).fit(X, y, Xv, yv)
+    best = int(np.argmin(g.history_.val_loss))
+    rmse = np.sqrt(np.mean((g.y_scaler_.transform(g.predict(Xv)) - g.y_scaler_.transform(yv)) ** 2))
+    assert rmse == pytest.approx(g.history_.val_loss[best], rel=1e-5)
+    assert np.allclose(pred[0], g.predict(Xv))  # fit_learner's seed 1 is the same network
 
 
 def _metrics(delan_ood, mlp_ood, sizes=(100, 400), small=0.5, big=0.2, track=None):

@@ -62,6 +62,7 @@ class Params(StudyParams):
     rbf_centers: int = bounded(1, 100_000)
     history: int = bounded(1, 1000)                       # LSTM: samples of history it sees
     fnn_penalty: float = bounded(0.0, 1e6)                # DeLaN ∥ FNN: weight of the FNN output's mean square
+    gan_sigma: float = bounded(0.0, 10.0)                 # GAN: input noise σ, standardised units (study 05: 0.2)
 
     def check(self):
         for name in ("plants", "learners"):

@@ -14,7 +14,7 @@ from .models import TITLES
 FLOOR = 1e-4  # NRMSE below this (an exact model on its own data) is drawn at it, marked as clipped
 _MARKERS = {"wrist": "o", "mico": "s", "fetch": "^", "flexure": "D"}
 _COLOURS = {"mlp": "C0", "lstm": "C4", "lm": "C2", "rbf": "C3", "delan": "C1", "delan_friction": "C5",
-            "delan_fnn": "C6", "residual": "C9", "exact": "k"}
+            "delan_fnn": "C6", "residual": "C9", "gan": "C8", "exact": "k"}
 
 
 def protocol_rows(P) -> tuple[list, list]:

@@ -20,6 +20,11 @@ test run (in distribution) and its out-of-distribution run. Learners (all shared
 ``delan_fnn``       :class:`~studylib.learners.delan_variants.DeLaNFNNRegressor`: DeLaN and a
                     penalised FNN trained together (Liu et al., paper 01's ref. 7)
 ``residual``        paper 01's scheme: DeLaN first, then an MLP on each seed's residual
+``gan``             :class:`~studylib.learners.gan.GANRegressor`, the conditional GAN that
+                    paper 05 found best on inverse dynamics (its "GAN", eq. 8): generator and
+                    discriminator of ``layers`` × ``hidden`` LeakyReLU(0.1) units (paper 05's
+                    Table 3 activation), input noise σ = ``gan_sigma``, the paper's objective
+                    (no supervised term)
 ``exact``           the plant's own model (``model_torque``): the reference, not trained
 ==================  =========================================================================
 
@@ -47,15 +52,16 @@ import numpy as np
 from ...cache import Cache, array_digest
 from ...learners import DeLaNRegressor, LMMLPRegressor, LSTMRegressor, MLPRegressor, RBFRegressor
 from ...learners.delan_variants import DeLaNFNNRegressor, FrictionDeLaNRegressor
+from ...learners.gan import GANRegressor
 from ...seeds import child_seed
 from ...trainer import TrainConfig
 from .data import KINDS, NAME, RIGS, arrays, histories, history_arrays, reference, run_loop, run_specs, subset_indices
 
-LEARNERS = ("mlp", "lstm", "lm", "rbf", "delan", "delan_friction", "delan_fnn", "residual")  # trained
+LEARNERS = ("mlp", "lstm", "lm", "rbf", "delan", "delan_friction", "delan_fnn", "residual", "gan")  # trained
 ALL = (*LEARNERS, "exact")  # "exact": the plant's model
 TITLES = {"mlp": "MLP", "lstm": "LSTM (short history)", "lm": "LM-trained MLP", "rbf": "RBF network",
           "delan": "DeLaN", "delan_friction": "DeLaN + friction", "delan_fnn": "DeLaN ∥ FNN (Liu et al.)",
-          "residual": "DeLaN, then FNN on its residual", "exact": "exact model"}
+          "residual": "DeLaN, then FNN on its residual", "gan": "GAN (study 05's CGAN)", "exact": "exact model"}
 BATCHED = ("mlp", "delan", "delan_friction", "delan_fnn")  # seeds trained together in one module
 
 
@@ -103,6 +109,9 @@ def make_learner(P, learner: str, n: int, seed, scales: dict):
         return FrictionDeLaNRegressor(**delan)
     if learner == "delan_fnn":
         return DeLaNFNNRegressor(**delan, fnn_hidden=hidden, penalty=P.fnn_penalty)
+    if learner == "gan":  # study 05's best on inverse dynamics; its generator is the prediction
+        return GANRegressor(kind="cgan", hidden_layers=P.layers, hidden=P.hidden, sigma=P.gan_sigma,
+                            config=train_config(P), seed=seed)
     raise ValueError(f"unknown learner {learner!r}; accepted: {', '.join(LEARNERS)}")
 
 
@@ -135,7 +144,8 @@ def fit_learner(P, learner: str, n: int, seeds: tuple, train: dict, val: dict):
 
 # relative cost of a cell a sample and joint (measured in the first default runs), to start the
 # dearest cells first so that both workers stay busy to the end
-_COST = {"rbf": 0.05, "mlp": 1, "lm": 2, "lstm": 3, "delan": 4, "residual": 5, "delan_friction": 8, "delan_fnn": 8}
+_COST = {"rbf": 0.05, "mlp": 1, "gan": 1, "lm": 2, "lstm": 3, "delan": 4, "residual": 5, "delan_friction": 8,
+         "delan_fnn": 8}
 
 
 def delan_scales(X: np.ndarray, y: np.ndarray, n: int) -> dict:
@@ -227,7 +237,7 @@ def fit_cells(P, runs: dict) -> dict[Cell, dict]:
 def protocol_key(P) -> dict:
     """What a cell's training depends on besides its data and its (plant, learner, samples)."""
     names = ("seed", "n_seeds", "layers", "hidden", "lr", "batch_size", "max_epochs", "patience", "lm_hidden",
-             "lm_max_epochs", "lm_max_fail", "rbf_centers", "history", "fnn_penalty")
+             "lm_max_epochs", "lm_max_fail", "rbf_centers", "history", "fnn_penalty", "gan_sigma")
     return {k: getattr(P, k) for k in names}
 
 
@@ -333,7 +343,7 @@ def capped_cells(P, fits: dict) -> list[str]:
     then did not decide; the notebook names them)."""
     out = []
     for c, r in fits.items():
-        if c.learner in BATCHED or c.learner in ("lstm", "residual"):
+        if c.learner in BATCHED or c.learner in ("lstm", "residual", "gan"):
             cap = P.max_epochs * (2 if c.learner == "residual" else 1)
             if np.any(np.asarray(r["epochs"]) >= cap):
                 out.append(f"{c.plant}/{c.learner}/{c.samples}")
