@@ -180,3 +180,13 @@ def test_rank_correlation_is_untestable_below_four_points_and_exact_on_a_monoton
     pts = [("p", str(i), x, y) for i, (x, y) in enumerate([(0.1, 0.2), (0.2, 0.3), (0.3, 0.5), (0.4, 0.9)])]
     assert lm.spearman(pts) == pytest.approx(1.0)
     assert lm.spearman([(p, lr, x, -y) for p, lr, x, y in pts]) == pytest.approx(-1.0)
+
+
+def test_paper_profile_is_every_learner_on_four_plants_within_each_pool():
+    """The cluster profile resolves (its pools hold its sizes, its parameters pass every check)
+    and is the whole matrix: four plants, every learner, four sizes, five seeds."""
+    P = studies.resolve(studies.get(lm.NAME), "paper")
+    assert set(P.plants) == {"wrist", "mico", "fetch", "flexure"} and set(P.learners) == set(lm.LEARNERS)
+    assert (tuple(P.sample_sizes), P.n_seeds) == ((250, 1000, 4000, 16000), 5)
+    assert len(lm.cells(P)) == 4 * len(lm.LEARNERS) * 4
+    assert max(P.sample_sizes) <= P.n_train * int(P.duration / P.record_dt)
