@@ -11,6 +11,16 @@ from .data import FIG5_WAVELENGTHS, Data, features, subsample, xy_of
 from .evaluation import CONTROLLERS
 from .models import Combined, WhiteBox, wb_force
 
+# A line is drawn through at most about MAX_LINE_POINTS of its samples (every k-th): more points
+# than the figure has pixel columns (10 in at 150 dpi) draw nothing more and swell the PDF
+MAX_LINE_POINTS = 2000
+
+
+def _stride(n: int, at_least: int = 1) -> slice:
+    """Every k-th of n samples, k the smallest (and at least ``at_least``) that keeps about
+    MAX_LINE_POINTS."""
+    return slice(None, None, max(at_least, -(-n // MAX_LINE_POINTS)))
+
 
 def table1_rows(t1: dict):
     header = ("model", "train MAE (N)", "validation MAE F_x (N)", "validation MAE F_y (N)", "validation MAE (N)")
@@ -55,7 +65,7 @@ def plot_paths(data: Data, plant):
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for d in data.train:
-        xy = xy_of(d, plant)
+        xy = xy_of(d, plant)[_stride(len(d.t))]
         axes[0].plot(1e3 * xy[:, 0], 1e3 * xy[:, 1], lw=0.4, label=f"λ = {d.meta['wavelength']:g} s")
     axes[0].set_aspect("equal")
     axes[0].set_xlabel("x (mm)")
@@ -63,7 +73,8 @@ def plot_paths(data: Data, plant):
     axes[0].legend(fontsize=6, frameon=False, ncol=2)
     axes[0].set_title("End-effector paths of the nine data sets")
     d = data.train[0]
-    axes[1].plot(d.t, np.degrees(d.q), lw=0.7)
+    k = _stride(len(d.t))
+    axes[1].plot(d.t[k], np.degrees(d.q[k]), lw=0.7)
     axes[1].set_xlabel("t (s)")
     axes[1].set_ylabel("q (deg)")
     axes[1].set_title(f"Actuator angles, data set 1 (λ = {d.meta['wavelength']:g} s)")
@@ -81,9 +92,9 @@ def plot_fig3(data: Data, wb: WhiteBox, plant, P: StudyParams):
     idx = subsample(len(d), P.wb_samples)
     dF = d.tau[idx] - wb_force(wb, plant, d, idx)
     x = np.arange(len(idx))
-    # every PLOT_EVERY-th white-box sample is drawn: with 7,200 samples that is still more points a
-    # line than the figure has pixel columns (10 in at 150 dpi), and it keeps the PDF small
-    k = slice(None, None, PLOT_EVERY)
+    # every PLOT_EVERY-th white-box sample at least (_stride): with 7,200 samples that is still more
+    # points a line than the figure has pixel columns, and it keeps the PDF small
+    k = _stride(len(idx), PLOT_EVERY)
     fig, axes = plt.subplots(5, 1, figsize=(10, 9), sharex=True)
     for ax, y, lab in zip(axes, (d.q[idx], d.qd[idx], d.qdd[idx], d.tau[idx], dF),
                           ("q (rad)", "q̇ (rad/s)", "q̈ (rad/s²)", "F (N)", "ΔF (N)")):
@@ -200,8 +211,9 @@ def plot_fig5(data: Data, combined: Combined):
         Fh = combined.predict(ds)
         for c, name in enumerate(("F_x", "F_y")):
             ax = axes[c, j]
-            ax.plot(ds.t, ds.tau[:, c], lw=0.8, label="measured")
-            ax.plot(ds.t, Fh[:, c], lw=0.8, ls="--", label="LNN+FNN")
+            k = _stride(len(ds.t))
+            ax.plot(ds.t[k], ds.tau[k, c], lw=0.8, label="measured")
+            ax.plot(ds.t[k], Fh[k, c], lw=0.8, ls="--", label="LNN+FNN")
             ax.set_ylabel(f"{name} (N)")
             if c == 0:
                 ax.set_title(f"test trajectory λ = {lam:g} s")
