@@ -153,6 +153,31 @@ def test_closed_form_simulation_reproduces_pybullet(plant):
     assert np.abs(worse[:-1][::P.sample_every] - q_model).max() > 1e-3
 
 
+def test_torque_session_follows_the_closed_form_model_and_ignores_the_passive_torque(plant):
+    """The stepper of the shared PD loop is the plant of :meth:`dataset`: a joint-1 torque sequence
+    from a moving start gives eqs. 2-3's motion through stick and slip, whatever is asked of joint 2
+    (it has no motor), and ``model_torque`` along that motion returns the torque applied (column 0)
+    and 0 on the passive joint wherever both joints keep their direction through the step."""
+    t = np.arange(3000) * P.dt
+    tau = plant.motor_torque(square_command(t, 0.15, 2.0))
+    Q, V = plant.model.simulate(tau, (0.3, -0.2), (0.5, 0.0), P.dt)
+    qs = []
+    with plant.torque_session() as s:
+        q, _ = s.reset((0.3, -0.2), (0.5, 0.0))
+        for k in range(len(tau)):
+            qs.append(q)
+            q, _ = s.step([tau[k], 10.0])
+    assert np.abs(np.array(qs) - Q[:-1]).max() < 1e-9  # measured ~2e-14 rad
+    stuck = np.abs(V[:, 1]) < 1e-9
+    assert 0.1 < stuck.mean() < 0.9, "the run has both sticking and sliding of the passive joint"
+    qdd = (V[1:] - V[:-1]) / P.dt
+    moving = np.all((np.abs(V[:-1]) > 1e-3) & (np.sign(V[1:]) == np.sign(V[:-1])), axis=1)
+    assert moving.mean() > 0.3
+    mt = plant.model_torque(Q[:-1][moving], V[:-1][moving], qdd[moving])
+    np.testing.assert_allclose(mt[:, 0], tau[moving], atol=1e-9)
+    np.testing.assert_allclose(mt[:, 1], 0.0, atol=1e-9)
+
+
 def test_dataset_layout_and_encoders(plant):
     t = np.arange(1000) * P.dt
     ds = plant.dataset(square_command(t, 0.15, 1.0), progress=False)

@@ -96,6 +96,43 @@ def test_pd_alone_needs_the_model_and_the_exact_model_tracks():
     assert exact < 1e-3 < 0.05 < pd
 
 
+def test_the_2r_arm_logs_its_actuated_torque_and_its_closed_loop_follows_the_motion_it_made():
+    """The under-actuated arm joins with PD on joint 1 alone: a logged sample is the full (q, qd, qdd)
+    with tau2 = 0, and the exact model gives tau1 and a zero passive torque; its closed-loop
+    reference is the motion its run made, which PD + the exact model follows far better than PD."""
+    rig = lm.RIGS["arm2r"]
+    plant = rig.build()
+    kp, kd = lm.pd_gains(rig, plant, 20.0)
+    assert kp[0] > 0 and kd[0] > 0 and kp[1] == kd[1] == 0.0
+    spec = lm.RunSpec("arm2r", "ood", 0, 1.5, 4.0, 0.5, 0.01, 20.0, 0)
+    ds = lm.record(spec)
+    assert np.all(ds.tau[:, 1] == 0.0) and np.ptp(ds.q[:, 1]) > 0.1, "at 1.5 s the passive joint swings"
+    after = ds.qd + ds.qdd * rig.dt
+    moving = np.all((np.abs(ds.qd) > 1e-3) & (np.sign(after) == np.sign(ds.qd)), axis=1)
+    assert moving.mean() > 0.2
+    mt = plant.model_torque(ds.q[moving], ds.qd[moving], ds.qdd[moving])
+    np.testing.assert_allclose(mt[:, 0], ds.tau[moving, 0], atol=1e-9)
+    np.testing.assert_allclose(mt[:, 1], 0.0, atol=1e-9)
+    q_ref, _ = lm.loop_reference(spec, rig, plant)
+    np.testing.assert_array_equal(q_ref[::10][:len(ds)], ds.extras["q_ref"])
+    ff = rig.exact_torque(plant, ds.extras["q_ref"], ds.extras["qd_ref"], ds.extras["qdd_ref"])
+    pd = lm.track_one({"spec": spec, "feedforward": None, "bandwidth": 20.0})["rmse"]
+    exact = lm.track_one({"spec": spec, "feedforward": ff, "bandwidth": 20.0})["rmse"]
+    assert exact < 1e-4 < 1e-3 < pd  # measured 1.5e-5 and 6.3e-3 rad on joint 1
+
+
+def test_the_2r_arms_passive_joint_is_held_at_the_protocols_training_speeds():
+    """Why the 2R arm is not in the default matrix: at the training wavelengths the torque the
+    passive joint's bearing must supply to keep link 2 locked, m21 qdd1 + h2, stays at or below its
+    Coulomb level F2 almost everywhere, so joint 2 never leaves 0 by more than round-off."""
+    rig = lm.RIGS["arm2r"]
+    plant = rig.build()
+    ds = lm.record(lm.RunSpec("arm2r", "train", 0, 4.0, 20.0, 0.5, 0.01, 20.0, 0))
+    hold = plant.model.holding_torque(ds.q, ds.qd, ds.qdd[:, 0])
+    assert np.mean(np.abs(hold) <= plant.params.F[1]) > 0.99
+    assert np.abs(ds.q[:, 1]).max() < 1e-6  # measured 1.1e-8 rad
+
+
 def _params(**kw):
     return studies.resolve(studies.get(lm.NAME), "ci", kw)
 

@@ -318,6 +318,27 @@ class Arm2RPlant:
         :func:`studylib.sensors.quantise` at :meth:`encoder_sensor`'s step)."""
         return quantise(q, self.encoder_sensor().resolution)
 
+    # -- torque control (closed loop, any feedforward) ----------------------------------------------
+    def mass_matrix(self, q) -> np.ndarray:
+        """M(q): (2, 2) or (N, 2, 2) kg·m², the closed-form model's (eq. 1)."""
+        return self.model.mass_matrix(q)
+
+    def model_torque(self, q, qd, qdd) -> np.ndarray:
+        """The plant's exact joint torques for a motion, (…, 2) N·m: M(q) qdd + h(q, qd) plus what
+        its friction takes, b·qd + F·sign(qd) (eqs. 1-4; at rest the Coulomb part is whatever holds
+        the joint, taken as 0). Column 0 is what the motor must supply; column 1 is the torque the
+        passive joint would need, which is 0 along any motion the arm can make on its own, so it
+        measures how far a motion is from one the arm can follow."""
+        qd = np.asarray(qd, dtype=float)
+        return (self.model.inverse_dynamics(q, qd, qdd) + np.asarray(self.params.b) * qd
+                + np.asarray(self.params.F) * np.sign(qd))
+
+    def torque_session(self) -> "Arm2RTorqueSession":
+        """A stepper for closed-loop runs (``studylib.control.track``): joint 1 driven through the
+        motor law of :meth:`law` (so saturated at ±u_max), the friction of :meth:`open` acting on
+        both joints; joint 2 has no motor. Close it, or use it as a context manager."""
+        return Arm2RTorqueSession(self)
+
     # -- data collection -----------------------------------------------------------------------------
     def dataset(self, u, q0=(0.0, 0.0), progress: bool = True, desc: str = "2R arm") -> Dataset:
         """Run the arm from rest at q0 under the command ``u`` (K,) V (one value a step).
@@ -359,3 +380,43 @@ class Arm2RPlant:
             body.set_state(list(q))
             return session.snapshot(target=(0.3, 0.12, 0.0), width=width, height=height,
                                     distance=0.75, yaw=15.0, pitch=-40.0)
+
+
+class Arm2RTorqueSession:
+    """The arm under torque control, one dt a ``step``: the stepper of ``studylib.control``.
+
+    ``reset(q, qd)`` sets the state; ``step(tau)`` takes (tau1, tau2) N·m, sends tau1 to joint 1
+    as the command u = tau1 / torque_per_volt of the plant's own motor law (saturated at ±u_max,
+    viscous friction −b·qd on both joints, exact Coulomb friction by the friction motors, as
+    :meth:`Arm2RPlant.dataset`), ignores tau2 (joint 2 is passive: nothing can apply it) and
+    returns the new (q, qd) as tuples. The caller logs what it commands.
+    """
+
+    def __init__(self, plant: Arm2RPlant):
+        self.params = plant.params
+        self._k = float(plant.params.torque_per_volt)
+        self._session = Session(dt=plant.params.dt, gravity=(0.0, 0.0, -9.81))
+        self._body, self._loop = plant.open(self._session)
+        self._state = self._loop.read()[:2]
+
+    def reset(self, q, qd=None):
+        """Put the arm at q (2,) rad with velocity qd (2,) rad/s (default 0); returns (q, qd)."""
+        self._body.set_state(list(q), None if qd is None else list(qd))
+        coulomb_motors(self._body, self.params.F)
+        self._state = self._loop.read()[:2]
+        return self._state
+
+    def step(self, tau):
+        """Apply tau[0] N·m at joint 1 for one step (tau[1] is ignored); returns the new (q, qd)."""
+        q, qd, _ = self._loop.step(*self._state, float(tau[0]) / self._k)
+        self._state = (q, qd)
+        return q, qd
+
+    def close(self) -> None:
+        self._session.close()
+
+    def __enter__(self) -> "Arm2RTorqueSession":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

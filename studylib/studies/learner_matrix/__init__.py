@@ -24,8 +24,8 @@ from ...params import ParameterError, StudyParams, bounded, one_of
 from ...results import budget_side
 from .. import Study
 from .claims import CLAIMS, MIN_POINTS, RANK_CORRELATION, claims, spearman, tracking_points
-from .data import (KINDS, NAME, RIGS, Rig, RunSpec, arrays, histories, history_arrays, make_data, pd_gains, record,
-                   reference, run_specs, subset_indices, training_subset)
+from .data import (KINDS, NAME, RIGS, Rig, RunSpec, arrays, collection_run, histories, history_arrays, loop_reference,
+                   make_data, pd_gains, record, reference, run_specs, subset_indices, training_subset)
 from .figures import (cost_rows, nrmse_rows, plot_nrmse_heatmap, plot_sample_efficiency, plot_tracking_vs_offline,
                       protocol_rows, tracking_rows)
 from .models import (ALL, BATCHED, LEARNERS, TITLES, Cell, capped_cells, cells, closed_loop, collect_metrics, cost_timings, delan_scales,
@@ -134,7 +134,7 @@ STUDY = Study(
 
 __all__ = [
     "NAME", "STUDY", "Params", "PROFILES", "KINDS", "RIGS", "Rig", "RunSpec", "run_specs", "reference", "pd_gains",
-    "record", "make_data", "arrays", "histories", "history_arrays", "subset_indices", "training_subset",
+    "collection_run", "loop_reference", "record", "make_data", "arrays", "histories", "history_arrays", "subset_indices", "training_subset",
     "BATCHED", "fit_learner", "capped_cells", "LEARNERS", "ALL", "TITLES", "Cell", "cells", "nrmse",
     "train_config", "seeds_of", "make_learner", "delan_scales", "fit_cell", "fit_cells", "exact_scores",
     "track_one", "closed_loop", "collect_metrics", "metric_numbers", "cost_timings", "CLAIMS", "claims", "RANK_CORRELATION",

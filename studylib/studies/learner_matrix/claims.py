@@ -125,7 +125,7 @@ def claims(m: dict) -> list[claims_engine.Verdict]:
     pd_text = "; ".join(f"{p}: PD alone {m['tracking'][p]['pd'] * 1e3:.3g} mrad, with the exact model "
                         f"{m['tracking'][p]['exact'] * 1e3:.3g}" for p in plants)
     out.append(CLAIMS["learned_feedforward_beats_pd"].evaluate(
-        vals, note=f"Tracking RMSE over every joint and step of the test reference; {pd_text}."))
+        vals, note=f"Tracking RMSE over every actuated joint and step of the test reference; {pd_text}."))
 
     pts = tracking_points(m)
     rho = spearman(pts)

@@ -18,6 +18,15 @@ The trajectories of a plant, each its own random stream under the study's seed:
   reference of the closed-loop runs);
 - ``ood``: one run at ``ood_wavelength``, shorter than any training one: the same joint range
   at higher speeds and accelerations, a speed range left out of training.
+
+The under-actuated 2R arm of study 03 (a rig with a ``passive`` joint) joins with its actuated
+joint's inverse dynamics. Its reference is a path for joint 1 alone (joint 2 starts stretched, at
+0, and moves only as the coupling moves it), and its data-collection controller is joint 1's PD
+without feedforward: the exact torque on joint 1 depends on the passive joint's acceleration,
+which a reference of joint 1 does not fix. Its samples are the full (q, q̇, q̈) → τ with τ₂ = 0,
+as the plant logs them (nothing acts on a passive joint, which a DeLaN learns as its second
+equation); only τ₁ is scored. Its closed-loop reference is the motion its test run made
+(:func:`loop_reference`), which the arm can follow exactly, so the exact model is a true floor.
 """
 
 from __future__ import annotations
@@ -29,6 +38,7 @@ import numpy as np
 from ... import control
 from ...cache import Cache
 from ...dataset import Dataset
+from ...plants.arm2r import Arm2RParams, Arm2RPlant
 from ...plants.arms import MICO_TABLE_RANGES, FetchParams, FetchPlant, MicoParams, MicoPlant, fetch_ranges
 from ...plants.flexure import FlexureParams, FlexurePlant
 from ...plants.wrist import WristParams, WristPlant
@@ -51,7 +61,9 @@ class Rig:
     encoders with study 01's gains (``dataset(q_ref, feedforward)``), forces F in N on its levers;
     its reference model is the white-box rigid model (``inverse_dynamics``: no force offsets, none
     of the plant's unmodelled effects). ``lower``/``upper``: the joint range (rad; m for a
-    prismatic joint) that references are centred in; ``dt``: the plant's step (s)."""
+    prismatic joint) that references are centred in; ``dt``: the plant's step (s). ``passive``: the
+    joints with no motor (the 2R arm's joint 2): no PD gain, no feedforward, never scored, and the
+    rig's data and closed loop as the module docstring says."""
 
     name: str
     title: str
@@ -61,6 +73,12 @@ class Rig:
     upper: tuple
     mass_factor: float = 1.0  # real / nominal mass, for the PD gains from the model's M(q)
     loop: str = "torque"
+    passive: tuple = ()
+
+    @property
+    def active(self) -> list[int]:
+        """The actuated joints (the columns every score reads)."""
+        return [j for j in range(self.n) if j not in self.passive]
 
     @property
     def centre(self) -> np.ndarray:
@@ -87,7 +105,7 @@ class Rig:
         return self.mass_factor * plant.mass_matrix(q)
 
 
-_PLANTS = {"wrist": WristPlant, "mico": MicoPlant, "fetch": FetchPlant, "flexure": FlexurePlant}
+_PLANTS = {"wrist": WristPlant, "mico": MicoPlant, "fetch": FetchPlant, "flexure": FlexurePlant, "arm2r": Arm2RPlant}
 
 
 def _rigs() -> dict[str, Rig]:
@@ -99,6 +117,9 @@ def _rigs() -> dict[str, Rig]:
     fetch = fetch_ranges(FetchParams().range_margin)
     # the five-bar: the arm angles (rad) of the corners of study 01's ±30 mm square are ±0.29 rad
     flex = (-0.29, 0.29)
+    # the 2R arm: study 03's square-wave runs sweep joint 1 over -1.21..0.83 rad (training command)
+    # and -0.81..0.83 rad (test command), measured with Arm2RPlant.dataset; ±1 rad is that span.
+    # Joint 2 is passive: its range is the stretched start, 0, where study 03's runs start too
     return {
         "wrist": Rig("wrist", "haptic wrist (study 04)", 3, w.dt, tuple(-wl), tuple(wl)),
         "mico": Rig("mico", "MICO arm (study 05)", 4, MicoParams().dt, *(tuple(v) for v in zip(*mico)),
@@ -107,6 +128,8 @@ def _rigs() -> dict[str, Rig]:
                      mass_factor=FetchParams().mass_factor),
         "flexure": Rig("flexure", "flexure five-bar (study 01)", 2, FlexureParams().dt, (flex[0],) * 2, (flex[1],) * 2,
                        loop="flexure"),
+        "arm2r": Rig("arm2r", "under-actuated 2R arm (study 03)", 2, Arm2RParams().dt, (-1.0, 0.0), (1.0, 0.0),
+                     passive=(1,)),
     }
 
 
@@ -157,38 +180,68 @@ def reference(spec: RunSpec, rig: Rig) -> tuple[np.ndarray, np.ndarray, np.ndarr
 
 def pd_gains(rig: Rig, plant, bandwidth: float) -> tuple[np.ndarray, np.ndarray]:
     """Joint PD gains placing each joint, seen as its diagonal inertia at the range's centre, at
-    ``bandwidth`` rad/s, critically damped (:func:`studylib.control.pd_gains`)."""
+    ``bandwidth`` rad/s, critically damped (:func:`studylib.control.pd_gains`); 0 on a passive joint."""
     M = rig.exact_mass_matrix(plant, rig.centre)
-    return control.pd_gains(np.diag(M), bandwidth)
+    kp, kd = control.pd_gains(np.diag(M), bandwidth)
+    kp[list(rig.passive)] = kd[list(rig.passive)] = 0.0
+    return kp, kd
 
 
 def run_loop(rig: Rig, plant, q_ref, qd_ref, feedforward, bandwidth: float) -> dict:
     """Track a reference on the plant's own step: PD (+ ``feedforward``, (N, n) or None) and return
-    the true ``q``, ``qd`` and the commanded ``tau`` at every step, and the tracking RMSE (rad).
-    A torque plant runs :func:`studylib.control.track` at ``bandwidth``; the flexure its own loop."""
+    the true ``q``, ``qd`` and the commanded ``tau`` at every step, and the tracking RMSE (rad, over
+    the actuated joints). A torque plant runs :func:`studylib.control.track` at ``bandwidth`` (a
+    passive joint's feedforward set to 0: nothing applies it); the flexure its own loop."""
     if rig.loop == "flexure":
         ds = plant.dataset(q_ref, feedforward=feedforward, progress=False)
         q = ds.extras["q_true"]
         return {"q": q, "qd": ds.qd, "tau": ds.tau, "rmse": float(np.sqrt(np.mean((q - q_ref) ** 2)))}
     kp, kd = pd_gains(rig, plant, bandwidth)
+    if feedforward is not None and rig.passive:
+        feedforward = np.array(feedforward, dtype=float)
+        feedforward[:, list(rig.passive)] = 0.0
     with plant.torque_session() as stepper:
         tr = control.track(stepper, q_ref, qd_ref, kp, kd, feedforward=feedforward)
-    return {"q": tr.q, "qd": tr.qd, "tau": tr.tau, "rmse": tr.rmse()}
+    rmse = float(np.sqrt(np.mean(tr.error[:, rig.active] ** 2)))
+    return {"q": tr.q, "qd": tr.qd, "tau": tr.tau, "rmse": rmse}
+
+
+def collection_run(spec: RunSpec, rig: Rig, plant) -> tuple[tuple, dict]:
+    """The data-collection run of ``spec`` on the plant's step: ((q_ref, qd_ref, qdd_ref),
+    :func:`run_loop`'s record), tracked with PD + the reference model's feedforward (PD alone on
+    a rig with a passive joint, whose exact torque needs the passive joint's motion)."""
+    q_ref, qd_ref, qdd_ref = reference(spec, rig)
+    ff = None if rig.passive else rig.exact_torque(plant, q_ref, qd_ref, qdd_ref)
+    return (q_ref, qd_ref, qdd_ref), run_loop(rig, plant, q_ref, qd_ref, ff, spec.bandwidth)
+
+
+def loop_reference(spec: RunSpec, rig: Rig, plant) -> tuple[np.ndarray, np.ndarray]:
+    """(q_ref, qd_ref) on the plant's step that a closed-loop run along ``spec`` tracks: its
+    reference, or on a rig with a passive joint the motion its collection run made (a reference of
+    joint 1 alone does not say what joint 2 does; that motion is one the arm can follow)."""
+    if rig.passive:
+        r = collection_run(spec, rig, plant)[1]
+        return r["q"], r["qd"]
+    q_ref, qd_ref, _ = reference(spec, rig)
+    return q_ref, qd_ref
 
 
 def record(spec: RunSpec) -> Dataset:
-    """Simulate one run (:class:`RunSpec`): track its reference with PD + the reference model's
-    feedforward and log every ``record_dt`` s (q, qd, qdd from the step, the commanded tau; extras:
-    the reference)."""
+    """Simulate one run (:class:`RunSpec`, :func:`collection_run`) and log every ``record_dt`` s
+    (q, qd, qdd from the step, the commanded tau; extras: the closed-loop reference at the logged
+    samples, which on a rig with a passive joint is the logged motion itself)."""
     rig = RIGS[spec.plant]
     plant = rig.build()
-    q_ref, qd_ref, qdd_ref = reference(spec, rig)
-    r = run_loop(rig, plant, q_ref, qd_ref, rig.exact_torque(plant, q_ref, qd_ref, qdd_ref), spec.bandwidth)
+    (q_ref, qd_ref, qdd_ref), r = collection_run(spec, rig, plant)
     every = max(1, int(round(spec.record_dt / rig.dt)))
     k = np.arange(0, len(q_ref) - 1, every)  # the step after each logged one gives its qdd
     qdd = (r["qd"][k + 1] - r["qd"][k]) / rig.dt
+    if rig.passive:  # the motion made is the reference a closed loop can follow (loop_reference)
+        ref = {"q_ref": r["q"][k], "qd_ref": r["qd"][k], "qdd_ref": qdd}
+    else:
+        ref = {"q_ref": q_ref[k], "qd_ref": qd_ref[k], "qdd_ref": qdd_ref[k]}
     return Dataset(t=k * rig.dt, q=r["q"][k], qd=r["qd"][k], tau=r["tau"][k], qdd=qdd,
-                   extras={"q_ref": q_ref[k], "qd_ref": qd_ref[k], "qdd_ref": qdd_ref[k]},
+                   extras=ref,
                    meta={"plant": spec.plant, "kind": spec.kind, "index": spec.index,
                          "wavelength": spec.wavelength, "tracking_rmse_rad": r["rmse"]})
 

@@ -12,7 +12,7 @@ from .data import RIGS
 from .models import TITLES
 
 FLOOR = 1e-4  # NRMSE below this (an exact model on its own data) is drawn at it, marked as clipped
-_MARKERS = {"wrist": "o", "mico": "s", "fetch": "^", "flexure": "D"}
+_MARKERS = {"wrist": "o", "mico": "s", "fetch": "^", "flexure": "D", "arm2r": "v"}
 _COLOURS = {"mlp": "C0", "lstm": "C4", "lm": "C2", "rbf": "C3", "delan": "C1", "delan_friction": "C5",
             "delan_fnn": "C6", "residual": "C9", "gan": "C8", "exact": "k"}
 
@@ -27,7 +27,8 @@ def protocol_rows(P) -> tuple[list, list]:
         ("validation / test / OOD run", f"{P.test_duration:g} s each at {P.val_wavelength:g} / {P.test_wavelength:g} / "
                                         f"{P.ood_wavelength:g} s (OOD: faster than any training run)"),
         ("logging", f"every {P.record_dt * 1e3:g} ms: q, q̇, q̈ of the step, commanded τ"),
-        ("data collection", f"PD at {P.data_bandwidth:g} rad/s + the exact model as feedforward"),
+        ("data collection", f"PD at {P.data_bandwidth:g} rad/s + the exact model as feedforward (the 2R arm: "
+                            "PD on its actuated joint alone; its passive joint's τ = 0 is logged)"),
         ("training sizes", ", ".join(f"{n:,}" for n in P.sample_sizes) + " samples of the training pool"),
         ("seeds", f"{P.n_seeds} a learner"),
         ("networks", f"MLP, DeLaN (its network of q) and the FNNs beside it {P.layers} × {P.hidden} tanh; LSTM 1 × "
@@ -36,8 +37,10 @@ def protocol_rows(P) -> tuple[list, list]:
         ("stopping rule", f"Adam lr {P.lr:g}, batch {P.batch_size}, ≤ {P.max_epochs} epochs, early stop after "
                           f"{P.patience} epochs without a better validation loss; LM: max_fail {P.lm_max_fail}, "
                           f"≤ {P.lm_max_epochs} epochs; RBF: closed form"),
-        ("metric", "NRMSE: per joint RMSE / std of the measured torque on that run, averaged over joints"),
-        ("closed loop", f"PD at {P.track_bandwidth:g} rad/s + each model's feedforward along the test reference"),
+        ("metric", "NRMSE: per joint RMSE / std of the measured torque on that run, averaged over the "
+                   "actuated joints"),
+        ("closed loop", f"PD at {P.track_bandwidth:g} rad/s + each model's feedforward along the test reference "
+                        "(the 2R arm: along the motion its test run made)"),
     ]
     return ["item", "this profile"], rows
 

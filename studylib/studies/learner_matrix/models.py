@@ -38,8 +38,8 @@ validation run after ``lm_max_fail`` failed epochs (MATLAB's ``max_fail`` rule, 
 RBF network's output layer is solved in closed form (nothing to stop).
 
 The error measure is the normalised RMSE: per joint the RMSE over the run divided by the standard
-deviation of that joint's measured torque on the same run, averaged over joints (1 = no better
-than predicting each joint's mean torque).
+deviation of that joint's measured torque on the same run, averaged over the actuated joints (1 =
+no better than predicting each joint's mean torque; a passive joint's torque is 0, never scored).
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ from ...learners.delan_variants import DeLaNFNNRegressor, FrictionDeLaNRegressor
 from ...learners.gan import GANRegressor
 from ...seeds import child_seed
 from ...trainer import TrainConfig
-from .data import KINDS, NAME, RIGS, arrays, histories, history_arrays, reference, run_loop, run_specs, subset_indices
+from .data import KINDS, NAME, RIGS, arrays, histories, history_arrays, loop_reference, run_loop, run_specs, subset_indices
 
 LEARNERS = ("mlp", "lstm", "lm", "rbf", "delan", "delan_friction", "delan_fnn", "residual", "gan")  # trained
 ALL = (*LEARNERS, "exact")  # "exact": the plant's model
@@ -184,7 +184,8 @@ def fit_cell(job: dict) -> dict:
         pred = predict(data[part])
         if part == "test":
             out["predict_s_per_1000"] = np.float64((time.perf_counter() - t1) / len(pred[0]) * 1000)
-        out[f"nrmse_{part}"] = np.array([nrmse(p, data[part]["y"]) for p in pred])
+        act = RIGS[cell.plant].active
+        out[f"nrmse_{part}"] = np.array([nrmse(p[:, act], data[part]["y"][:, act]) for p in pred])
     out["feedforward"] = predict(data["reference"])
     return out
 
@@ -252,7 +253,7 @@ def exact_scores(P, runs: dict) -> dict[str, dict]:
         r = {}
         for part in ("test", "ood"):
             ds = runs[plant][part][0]
-            r[f"nrmse_{part}"] = nrmse(rig.exact_torque(model, ds.q, ds.qd, ds.qdd), ds.tau)
+            r[f"nrmse_{part}"] = nrmse(rig.exact_torque(model, ds.q, ds.qd, ds.qdd)[:, rig.active], ds.tau[:, rig.active])
         t = runs[plant]["test"][0]
         r["feedforward"] = rig.exact_torque(model, t.extras["q_ref"], t.extras["qd_ref"], t.extras["qdd_ref"])
         out[plant] = r
@@ -261,12 +262,12 @@ def exact_scores(P, runs: dict) -> dict[str, dict]:
 
 def track_one(job: dict) -> dict:
     """One closed-loop run: PD at ``bandwidth`` plus ``feedforward`` (given at the logged samples of the
-    test run, linearly interpolated to the plant's step) along the test run's reference
-    (:func:`~.data.run_loop`)."""
+    test run, linearly interpolated to the plant's step) along the test run's closed-loop reference
+    (:func:`~.data.loop_reference`, :func:`~.data.run_loop`)."""
     spec, ff = job["spec"], job["feedforward"]
     rig = RIGS[spec.plant]
     plant = rig.build()
-    q_ref, qd_ref, _ = reference(spec, rig)
+    q_ref, qd_ref = loop_reference(spec, rig, plant)
     every = max(1, int(round(spec.record_dt / rig.dt)))
     ff_dense = None
     if ff is not None:  # given at the logged samples (steps 0, every, ...): linear in between
