@@ -227,3 +227,7 @@ def test_paper_profile_is_every_learner_on_four_plants_within_each_pool():
     assert (tuple(P.sample_sizes), P.n_seeds) == ((250, 1000, 4000, 16000), 5)
     assert len(lm.cells(P)) == 4 * len(lm.LEARNERS) * 4
     assert max(P.sample_sizes) <= P.n_train * int(P.duration / P.record_dt)
+    # the budget's paper side counts the paper profile's cells (two learners a plant and size), not
+    # every plant a rig exists for (the 2R arm has a rig but is in no profile)
+    D = studies.resolve(studies.get(lm.NAME), "default")
+    assert [r["paper"]["cells"] for r in lm.training_budget(D)] == [2 * len(P.plants)] * len(P.sample_sizes)

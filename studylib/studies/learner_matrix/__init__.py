@@ -116,7 +116,7 @@ def training_budget(P) -> list[dict]:
     for n in sorted(set(P.sample_sizes) | set(paper["sample_sizes"])):
         ours = budget_side(n, P.max_epochs, P.batch_size, len(P.plants) * 2, P.n_seeds, "early_stop") \
             if n in P.sample_sizes else budget_side(None, None, None, 0, None)
-        theirs = budget_side(n, paper["max_epochs"], paper["batch_size"], len(RIGS) * 2, paper["n_seeds"], "early_stop")
+        theirs = budget_side(n, paper["max_epochs"], paper["batch_size"], len(paper["plants"]) * 2, paper["n_seeds"], "early_stop")
         rows.append({"experiment": f"MLP and DeLaN cells, {n:,} samples", "paper": theirs, "profile": ours})
     return rows
 
