@@ -122,15 +122,36 @@ def test_the_2r_arm_logs_its_actuated_torque_and_its_closed_loop_follows_the_mot
 
 
 def test_the_2r_arms_passive_joint_is_held_at_the_protocols_training_speeds():
-    """Why the 2R arm is not in the default matrix: at the training wavelengths the torque the
-    passive joint's bearing must supply to keep link 2 locked, m21 qdd1 + h2, stays at or below its
-    Coulomb level F2 almost everywhere, so joint 2 never leaves 0 by more than round-off."""
+    """Why the 2R arm's band is compressed: at the common training wavelengths (here 4 s, which is
+    also where the slowest, 8 s, lands at half the compression) the torque the passive joint's
+    bearing must supply to keep link 2 locked, m21 qdd1 + h2, stays at or below its Coulomb level
+    F2 almost everywhere, so joint 2 never leaves 0 by more than round-off."""
     rig = lm.RIGS["arm2r"]
     plant = rig.build()
     ds = lm.record(lm.RunSpec("arm2r", "train", 0, 4.0, 20.0, 0.5, 0.01, 20.0, 0))
     hold = plant.model.holding_torque(ds.q, ds.qd, ds.qdd[:, 0])
     assert np.mean(np.abs(hold) <= plant.params.F[1]) > 0.99
     assert np.abs(ds.q[:, 1]).max() < 1e-6  # measured 1.1e-8 rad
+
+
+def test_the_2r_arms_band_frees_its_passive_joint_in_every_training_run():
+    """At the rig's band (the protocol's wavelengths x 1/4) every training wavelength of the
+    profiles (8, 6, 4 s -> 2, 1.5, 1 s) breaks joint 2 away: the holding torque exceeds F2 and the
+    passive joint leaves 0, so its state in the training data is motion, not round-off."""
+    rig = lm.RIGS["arm2r"]
+    plant = rig.build()
+    P = studies.resolve(studies.get(lm.NAME), "default")
+    assert "arm2r" in P.plants and rig.time_scale == 0.25
+    specs = [s for s in lm.run_specs(P) if s.plant == "arm2r" and s.kind == "train"][:len(P.train_wavelengths)]
+    assert [s.wavelength for s in specs] == [w * 0.25 for w in P.train_wavelengths]
+    ood = [s for s in lm.run_specs(P) if s.plant == "arm2r" and s.kind == "ood"][0]
+    assert ood.wavelength == P.ood_wavelength * 0.25 < min(s.wavelength for s in specs)
+    for spec in specs:
+        ds = lm.record(spec)
+        hold = plant.model.holding_torque(ds.q, ds.qd, ds.qdd[:, 0])
+        assert np.abs(hold).max() > plant.params.F[1], spec
+        assert np.ptp(ds.q[:, 1]) > 1e-2, spec  # measured 0.017-1.8 rad at 40 s
+        assert np.all(ds.tau[:, 1] == 0.0)
 
 
 def _params(**kw):
@@ -219,15 +240,15 @@ def test_rank_correlation_is_untestable_below_four_points_and_exact_on_a_monoton
     assert lm.spearman([(p, lr, x, -y) for p, lr, x, y in pts]) == pytest.approx(-1.0)
 
 
-def test_paper_profile_is_every_learner_on_four_plants_within_each_pool():
+def test_paper_profile_is_every_learner_on_five_plants_within_each_pool():
     """The cluster profile resolves (its pools hold its sizes, its parameters pass every check)
-    and is the whole matrix: four plants, every learner, four sizes, five seeds."""
+    and is the whole matrix: five plants, every learner, four sizes, five seeds."""
     P = studies.resolve(studies.get(lm.NAME), "paper")
-    assert set(P.plants) == {"wrist", "mico", "fetch", "flexure"} and set(P.learners) == set(lm.LEARNERS)
+    assert set(P.plants) == {"wrist", "mico", "fetch", "flexure", "arm2r"} and set(P.learners) == set(lm.LEARNERS)
     assert (tuple(P.sample_sizes), P.n_seeds) == ((250, 1000, 4000, 16000), 5)
-    assert len(lm.cells(P)) == 4 * len(lm.LEARNERS) * 4
+    assert len(lm.cells(P)) == 5 * len(lm.LEARNERS) * 4
     assert max(P.sample_sizes) <= P.n_train * int(P.duration / P.record_dt)
     # the budget's paper side counts the paper profile's cells (two learners a plant and size), not
-    # every plant a rig exists for (the 2R arm has a rig but is in no profile)
+    # every plant a rig exists for
     D = studies.resolve(studies.get(lm.NAME), "default")
     assert [r["paper"]["cells"] for r in lm.training_budget(D)] == [2 * len(P.plants)] * len(P.sample_sizes)

@@ -103,7 +103,7 @@ class Params(StudyParams):
 PROFILES = {
     "ci": dict(sample_sizes=(60, 150), n_train=1, duration=4.0, test_duration=3.0,
                n_seeds=2, hidden=16, max_epochs=4, patience=2, lm_hidden=4, lm_max_epochs=3, rbf_centers=20, progress=False),
-    "paper": dict(plants=("wrist", "mico", "fetch", "flexure"), sample_sizes=(250, 1000, 4000, 16000), n_train=24,
+    "paper": dict(plants=("wrist", "mico", "fetch", "flexure", "arm2r"), sample_sizes=(250, 1000, 4000, 16000), n_train=24,
                   test_duration=20.0, n_seeds=5),
 }
 

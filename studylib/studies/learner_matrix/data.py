@@ -27,6 +27,13 @@ which a reference of joint 1 does not fix. Its samples are the full (q, q̇, q̈
 as the plant logs them (nothing acts on a passive joint, which a DeLaN learns as its second
 equation); only τ₁ is scored. Its closed-loop reference is the motion its test run made
 (:func:`loop_reference`), which the arm can follow exactly, so the exact model is a true floor.
+Its band is the protocol's compressed in time (``Rig.time_scale``, its wavelengths × 1/4), the one
+deviation from the common trajectories: the passive joint moves only where the torque that holds
+link 2 locked, m21·q̈1 + h2, exceeds its bearing's Coulomb friction F2, i.e. above about
+F2 / m21 = 2.1 rad/s² of q̈1 from rest, and the protocol's 4-8 s wavelengths stay under it (joint 2
+never leaves 0), so its data would be those of a one-link arm with joint 2's state as round-off.
+1/4 is the largest power-of-two compression at which every training wavelength frees joint 2 (at
+1/2 the 8 s runs, then 4 s, stay held); the tests check both sides.
 """
 
 from __future__ import annotations
@@ -63,7 +70,9 @@ class Rig:
     of the plant's unmodelled effects). ``lower``/``upper``: the joint range (rad; m for a
     prismatic joint) that references are centred in; ``dt``: the plant's step (s). ``passive``: the
     joints with no motor (the 2R arm's joint 2): no PD gain, no feedforward, never scored, and the
-    rig's data and closed loop as the module docstring says."""
+    rig's data and closed loop as the module docstring says. ``time_scale``: the rig's wavelengths
+    are the protocol's times this (1: the common band; the 2R arm's is compressed, as the module
+    docstring says)."""
 
     name: str
     title: str
@@ -74,6 +83,7 @@ class Rig:
     mass_factor: float = 1.0  # real / nominal mass, for the PD gains from the model's M(q)
     loop: str = "torque"
     passive: tuple = ()
+    time_scale: float = 1.0
 
     @property
     def active(self) -> list[int]:
@@ -119,7 +129,9 @@ def _rigs() -> dict[str, Rig]:
     flex = (-0.29, 0.29)
     # the 2R arm: study 03's square-wave runs sweep joint 1 over -1.21..0.83 rad (training command)
     # and -0.81..0.83 rad (test command), measured with Arm2RPlant.dataset; ±1 rad is that span.
-    # Joint 2 is passive: its range is the stretched start, 0, where study 03's runs start too
+    # Joint 2 is passive: its range is the stretched start, 0, where study 03's runs start too.
+    # Its band is the protocol's × 1/4: at the protocol's own the passive joint is held by its
+    # bearing friction (F2 / m21 = 2.1 rad/s² of qdd1 to break away; see the module docstring)
     return {
         "wrist": Rig("wrist", "haptic wrist (study 04)", 3, w.dt, tuple(-wl), tuple(wl)),
         "mico": Rig("mico", "MICO arm (study 05)", 4, MicoParams().dt, *(tuple(v) for v in zip(*mico)),
@@ -129,7 +141,7 @@ def _rigs() -> dict[str, Rig]:
         "flexure": Rig("flexure", "flexure five-bar (study 01)", 2, FlexureParams().dt, (flex[0],) * 2, (flex[1],) * 2,
                        loop="flexure"),
         "arm2r": Rig("arm2r", "under-actuated 2R arm (study 03)", 2, Arm2RParams().dt, (-1.0, 0.0), (1.0, 0.0),
-                     passive=(1,)),
+                     passive=(1,), time_scale=0.25),
     }
 
 
@@ -153,14 +165,16 @@ class RunSpec:
 
 
 def run_specs(P) -> list[RunSpec]:
-    """Every run of the protocol for every plant of ``P.plants``, in a fixed order."""
+    """Every run of the protocol for every plant of ``P.plants``, in a fixed order (each plant's
+    wavelengths the protocol's × its rig's ``time_scale``)."""
     out = []
     for plant in P.plants:
         lams = [P.train_wavelengths[i % len(P.train_wavelengths)] for i in range(P.n_train)]
         parts = [("train", i, lam, P.duration) for i, lam in enumerate(lams)]
         parts += [("val", 0, P.val_wavelength, P.test_duration), ("test", 0, P.test_wavelength, P.test_duration),
                   ("ood", 0, P.ood_wavelength, P.test_duration)]
-        out += [RunSpec(plant, kind, i, float(lam), float(d), P.amplitude, P.record_dt, P.data_bandwidth, P.seed)
+        ts = RIGS[plant].time_scale
+        out += [RunSpec(plant, kind, i, float(lam) * ts, float(d), P.amplitude, P.record_dt, P.data_bandwidth, P.seed)
                 for kind, i, lam, d in parts]
     return out
 

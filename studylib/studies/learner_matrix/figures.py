@@ -26,6 +26,10 @@ def protocol_rows(P) -> tuple[list, list]:
         ("training runs", f"{P.n_train} × {P.duration:g} s at wavelengths {', '.join(f'{w:g}' for w in P.train_wavelengths)} s"),
         ("validation / test / OOD run", f"{P.test_duration:g} s each at {P.val_wavelength:g} / {P.test_wavelength:g} / "
                                         f"{P.ood_wavelength:g} s (OOD: faster than any training run)"),
+        *((f"{RIGS[p].title}: band", f"its wavelengths × {RIGS[p].time_scale:g} ("
+           f"{', '.join(f'{w * RIGS[p].time_scale:g}' for w in P.train_wavelengths)} s training, "
+           f"{P.ood_wavelength * RIGS[p].time_scale:g} s OOD): at the common band its passive joint is held "
+           "by its bearing friction") for p in P.plants if RIGS[p].time_scale != 1.0),
         ("logging", f"every {P.record_dt * 1e3:g} ms: q, q̇, q̈ of the step, commanded τ"),
         ("data collection", f"PD at {P.data_bandwidth:g} rad/s + the exact model as feedforward (the 2R arm: "
                             "PD on its actuated joint alone; its passive joint's τ = 0 is logged)"),
