@@ -25,7 +25,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import time
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -35,19 +35,13 @@ from scipy.optimize import least_squares
 
 from studylib.learners.lm_mlp import jacobian, n_weights, nguyen_widrow_init, residuals
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from provenance import best_of, commit_and_time  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
 # (name, inputs d = 3 joints x (q, qd, qdd), outputs k): the matrix's torque-controlled arms
 SHAPES = (("wrist", 9, 3), ("mico", 12, 4), ("fetch", 24, 8))
 HIDDEN = 20  # study 06's lm_hidden
-
-
-def _best(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def measure(d: int, k: int, n: int, repeats: int, rng) -> dict:
@@ -55,7 +49,7 @@ def measure(d: int, k: int, n: int, repeats: int, rng) -> dict:
     Y = rng.standard_normal((n, k))
     theta = nguyen_widrow_init(d, HIDDEN, k, rng)
     P = n_weights(d, HIDDEN, k)
-    t_jac = _best(lambda: jacobian(theta, X, Y, HIDDEN), repeats)
+    t_jac = best_of(repeats, lambda: jacobian(theta, X, Y, HIDDEN))
 
     counts = {}
 
@@ -64,7 +58,7 @@ def measure(d: int, k: int, n: int, repeats: int, rng) -> dict:
                             max_nfev=4)
         counts["njev"] = max(int(res.njev or 1), 1)
 
-    t_mp = _best(minpack, repeats) / counts["njev"]
+    t_mp = best_of(repeats, minpack) / counts["njev"]
 
     J = jacobian(theta, X, Y, HIDDEN)
     r = residuals(theta, X, Y, HIDDEN)
@@ -75,7 +69,7 @@ def measure(d: int, k: int, n: int, repeats: int, rng) -> dict:
         A[np.diag_indices_from(A)] += 1e-3
         cho_solve(cho_factor(A), g)
 
-    t_ne = _best(normal, repeats)
+    t_ne = best_of(repeats, normal)
     return {"rows": n * k, "weights": P, "jacobian_s": t_jac, "minpack_step_s": t_mp, "njev": counts["njev"],
             "normal_eq_s": t_ne}
 
@@ -95,8 +89,11 @@ def main() -> None:
             print(f"{name:6} N={n:6}: J {m['rows']}x{m['weights']}: jacobian {m['jacobian_s']:.3f} s, "
                   f"minpack step {m['minpack_step_s']:.3f} s ({m['njev']} Jacobians), "
                   f"normal equations {m['normal_eq_s']:.3f} s", flush=True)
+    commit, when = commit_and_time()
     lines = [
         "# One Levenberg-Marquardt step of the LM-MLP against the training size",
+        "",
+        f"Commit {commit}, {when}.",
         "",
         f"`OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')} .venv/bin/python benchmarks/bench_lm_scale.py "
         f"--sizes {' '.join(map(str, args.sizes))} --repeats {args.repeats}`; {platform.processor() or platform.machine()}, "

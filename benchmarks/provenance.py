@@ -1,9 +1,11 @@
-"""Where a benchmark's numbers come from: the commit it ran at and when (UTC), for its results file."""
+"""What the benchmarks share: where their numbers come from (the commit they ran at and when, UTC,
+for a results file) and how a time is taken (the best of a few repeats)."""
 
 from __future__ import annotations
 
 import datetime as dt
 import subprocess
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -14,3 +16,13 @@ def commit_and_time() -> tuple[str, str]:
     commit = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=ROOT, capture_output=True,
                             text=True).stdout.strip()
     return commit, dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+
+
+def best_of(repeat: int, fn) -> float:
+    """The least wall time (s) of ``repeat`` calls of ``fn()``."""
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
