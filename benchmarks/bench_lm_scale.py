@@ -2,10 +2,12 @@
 
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_lm_scale.py [--sizes 1000 4000 16000] [--repeats 3]
 
-Study 06's paper profile trains the LM-MLP (:mod:`studylib.learners.lm_mlp`, MINPACK's ``lmder``
-through ``scipy.optimize.least_squares(method="lm")``) on up to 16,000 samples of the Fetch arm:
-24 inputs, 20 tanh units, 8 outputs, so 668 weights and a Jacobian of 8·N rows. Each worker of the
-executor is single-threaded, so this benchmark is run with one BLAS thread too.
+Study 06's paper profile trains the LM-MLP (:mod:`studylib.learners.lm_mlp`) on up to 16,000
+samples of the Fetch arm: 24 inputs, 20 tanh units, 8 outputs, so 668 weights and a Jacobian of
+8·N rows. Each worker of the executor is single-threaded, so this benchmark is run with one BLAS
+thread too. The learner used MINPACK's ``lmder`` (``scipy.optimize.least_squares(method="lm")``)
+until this benchmark's result (79e9443) showed it 14-22x slower than the normal equations; it now
+takes ``trainlm``'s step (:func:`studylib.learners.lm_mlp.lm_step`). Both are timed here.
 
 For each shape (the wrist, the MICO and the Fetch of the matrix) and size it times, on random
 standardised data at a Nguyen-Widrow start:
@@ -13,8 +15,8 @@ standardised data at a Nguyen-Widrow start:
 - ``jacobian``: one call of the learner's analytic Jacobian (N·k, P);
 - ``minpack step``: one ``least_squares(method="lm")`` run capped at a few function evaluations,
   divided by the Jacobian evaluations it made (MINPACK factors the whole Jacobian by QR at each);
-- ``normal equations``: JᵀJ (BLAS) and a Cholesky solve of (JᵀJ + μI) δ = Jᵀr, the form of
-  MATLAB's ``trainlm``, which the learner stands in for.
+- ``normal equations``: the learner's ``lm_step``, JᵀJ (BLAS) and a Cholesky solve of
+  (JᵀJ + μI) δ = -Jᵀr, the form of MATLAB's ``trainlm``, which the learner stands in for.
 
 Timing only; the minimum over ``--repeats``. Writes ``benchmarks/results/lm_scale.md``. Run it on a
 quiet core, or say what else ran with ``--note``.
@@ -30,10 +32,9 @@ from pathlib import Path
 
 import numpy as np
 import scipy
-from scipy.linalg import cho_factor, cho_solve
 from scipy.optimize import least_squares
 
-from studylib.learners.lm_mlp import jacobian, n_weights, nguyen_widrow_init, residuals
+from studylib.learners.lm_mlp import jacobian, lm_step, n_weights, nguyen_widrow_init, residuals
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from provenance import best_of, commit_and_time  # noqa: E402
@@ -64,10 +65,7 @@ def measure(d: int, k: int, n: int, repeats: int, rng) -> dict:
     r = residuals(theta, X, Y, HIDDEN)
 
     def normal():
-        A = J.T @ J
-        g = J.T @ r
-        A[np.diag_indices_from(A)] += 1e-3
-        cho_solve(cho_factor(A), g)
+        lm_step(J, r, 1e-3)
 
     t_ne = best_of(repeats, normal)
     return {"rows": n * k, "weights": P, "jacobian_s": t_jac, "minpack_step_s": t_mp, "njev": counts["njev"],

@@ -5,7 +5,7 @@ import pytest
 from sklearn.exceptions import NotFittedError
 
 from studylib.learners import LMMLPRegressor, MLPRegressor, RBFRegressor
-from studylib.learners.lm_mlp import jacobian, n_weights, residuals
+from studylib.learners.lm_mlp import forward, jacobian, lm_step, n_weights, residuals, trainlm
 from studylib.learners.rbf import gaussian_design
 from studylib.trainer import TrainConfig
 
@@ -117,6 +117,37 @@ def test_lm_analytic_jacobian_matches_finite_differences():
         step[p] = eps
         J_fd[:, p] = (residuals(theta + step, X, Y, h) - residuals(theta - step, X, Y, h)) / (2 * eps)
     np.testing.assert_allclose(J, J_fd, rtol=1e-6, atol=1e-8)
+
+
+def test_lm_step_solves_trainlms_damped_normal_equations():
+    rng = np.random.default_rng(1)
+    J, r = rng.normal(size=(40, 6)), rng.normal(size=40)
+    for mu in (1e-3, 1.0, 1e3):
+        dx = lm_step(J, r, mu)
+        np.testing.assert_allclose((J.T @ J + mu * np.eye(6)) @ dx, -J.T @ r, rtol=1e-10, atol=1e-12)
+    # small mu: the Gauss-Newton (least-squares) step; large mu: a short step down the gradient
+    np.testing.assert_allclose(lm_step(J, r, 1e-12), -np.linalg.lstsq(J, r, rcond=None)[0], rtol=1e-8)
+    np.testing.assert_allclose(lm_step(J, r, 1e8) * 1e8, -J.T @ r, rtol=1e-5)
+    assert lm_step(np.zeros((5, 3)), np.ones(5), -1.0) is None  # not positive definite
+
+
+def test_trainlm_recovers_a_network_it_can_represent_exactly():
+    """Targets made by a 3-unit network, fitted from a perturbed start: every accepted epoch lowers
+    the training error, the weights come back to 1e-8, and the gradient test ends the fit."""
+    rng = np.random.default_rng(0)
+    d, h, k = 3, 3, 2
+    X = rng.uniform(-1, 1, (200, d))
+    theta = rng.normal(size=n_weights(d, h, k))
+    Y = forward(theta, X, h, k)[1]
+    best, hist = trainlm(theta + 0.1 * rng.normal(size=theta.size), (X, Y, X, Y), h, max_epochs=100, max_fail=6)
+    assert hist.stop_reason == "min_grad" and hist.epochs_run < 20
+    assert np.all(np.diff(hist.train_mse) < 0) and hist.train_mse[-1] < 1e-16
+    np.testing.assert_allclose(best, theta, atol=1e-8)
+    # trainlm's other stops: no mu up to mu_max lowers the error (here none is tried); the epoch limit
+    start = theta + 0.1
+    best, hist = trainlm(start, (X, Y, X, Y), h, 100, 6, mu=1e3, mu_max=1e2)
+    assert hist.stop_reason == "mu_max" and hist.epochs_run == 0 and np.array_equal(best, start)
+    assert trainlm(theta + 0.1, (X, Y, X, Y), h, 2, 6)[1].stop_reason == "max_epochs"
 
 
 def test_lm_fits_smooth_2d_function():
@@ -314,8 +345,8 @@ def test_arrays_of_a_learner_load_only_into_one_of_the_same_parameters():
 
 
 def test_lm_mlp_drops_constant_inputs_as_fitnet_does():
-    """fitnet's removeconstantrows: a constant input column is dropped, not fed to MINPACK (where it
-    made the fit stop at its first point); the fit equals the fit without that column."""
+    """fitnet's removeconstantrows: a constant input column is dropped, not fed to the fit; the fit
+    equals the fit without that column."""
     from studylib.learners import LMMLPRegressor
     rng = np.random.default_rng(0)
     q = rng.uniform(-1, 1, (400, 2))

@@ -8,9 +8,10 @@ The network (in the [-1, 1]-mapped spaces)::
 
 Its weights are packed into one vector ``theta = [W1.ravel(), b1, W2.ravel(), b2]`` of length
 ``h*d + h + k*h + k``, and Levenberg-Marquardt minimises ``sum(r**2)`` over the flattened residual
-vector ``r = (Yhat - Y).ravel()`` (sample-major: ``r[n*k + j] = Yhat[n, j] - Y[n, j]``) with
-:func:`scipy.optimize.least_squares` (``method="lm"``, MINPACK) and the analytic Jacobian
-:func:`jacobian`.
+vector ``r = (Yhat - Y).ravel()`` (sample-major: ``r[n*k + j] = Yhat[n, j] - Y[n, j]``) by
+:func:`trainlm`, which follows MATLAB's ``trainlm``: the damped normal equations
+``(J'J + mu I) dx = -J'r`` (:func:`lm_step`) on the analytic Jacobian :func:`jacobian`, with ``mu``
+adapted by factors of 10.
 """
 
 from __future__ import annotations
@@ -18,14 +19,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.linalg import cho_factor, cho_solve
 from sklearn.preprocessing import MinMaxScaler
 
 from ..trainer import split_indices
 from .base import Learner
 
 __all__ = ["LMMLPRegressor", "LMHistory", "n_weights", "unpack", "forward", "residuals", "jacobian",
-           "nguyen_widrow_init"]
+           "nguyen_widrow_init", "lm_step", "trainlm"]
 
 
 # ----------------------------------------------------------------------------- the network
@@ -108,7 +109,9 @@ class LMHistory:
 
     ``train_mse``/``val_mse`` are mean squared errors in the [-1, 1]-mapped output space at the
     weights of each epoch.  ``best_epoch`` indexes these lists.  ``stop_reason`` is one of
-    ``"max_fail"``, ``"max_epochs"`` or ``"converged"`` (MINPACK's ftol/xtol/gtol test met).
+    ``trainlm``'s stopping tests: ``"max_fail"``, ``"max_epochs"``, ``"min_grad"`` (the gradient of
+    the training mse fell below ``min_grad``) or ``"mu_max"`` (no damping up to ``mu_max`` gave a
+    step that lowers the training error).
     """
 
     train_mse: list[float] = field(default_factory=list)
@@ -123,44 +126,65 @@ class LMHistory:
         return max(len(self.val_mse) - 1, 0)
 
 
-class _Stop(Exception):
-    """Raised from the Jacobian callback to end ``least_squares`` early."""
+def lm_step(J: np.ndarray, r: np.ndarray, mu: float) -> np.ndarray | None:
+    """The damped Gauss-Newton step ``-(J'J + mu I)^-1 J'r`` of ``trainlm``, by Cholesky.
 
-
-class _Monitor:
-    """Validation check at every point where MINPACK evaluates the Jacobian.
-
-    MINPACK's ``lmder`` computes the Jacobian once per outer iteration, at the newly accepted
-    weights, so each call here is one epoch in ``trainlm``'s sense.  It records the errors,
-    keeps the best-validation weights, and raises :class:`_Stop` on ``max_fail``/``max_epochs``.
+    ``None`` when ``J'J + mu I`` is not numerically positive definite (``trainlm`` then raises
+    ``mu`` as after a failed step).
     """
+    A = J.T @ J
+    A[np.diag_indices_from(A)] += mu
+    try:
+        return -cho_solve(cho_factor(A), J.T @ r)
+    except np.linalg.LinAlgError:
+        return None
 
-    def __init__(self, data, h: int, max_epochs: int, max_fail: int):
-        self.X, self.Y, self.X_val, self.Y_val = data
-        self.h, self.max_epochs, self.max_fail = h, max_epochs, max_fail
-        self.hist, self.best, self.fails, self._last = LMHistory(), None, 0, None
 
-    def jacobian(self, theta, X, Y, h):
-        if self._last is None or not np.array_equal(theta, self._last):
-            self._check(theta)
-        return jacobian(theta, X, Y, h)
+def trainlm(theta0: np.ndarray, data, h: int, max_epochs: int, max_fail: int, mu: float = 1e-3,
+            mu_dec: float = 0.1, mu_inc: float = 10.0, mu_max: float = 1e10, min_grad: float = 1e-7):
+    """Levenberg-Marquardt as MATLAB's ``trainlm`` runs it, with validation early stopping.
 
-    def _check(self, theta) -> None:
-        self._last = theta.copy()
-        hist = self.hist
-        val = _mse(theta, self.X_val, self.Y_val, self.h)
-        hist.train_mse.append(_mse(theta, self.X, self.Y, self.h))
-        hist.val_mse.append(val)
-        if val < hist.best_val_mse:
-            self.best, hist.best_val_mse, hist.best_epoch, self.fails = theta.copy(), val, hist.epochs_run, 0
+    ``data`` is ``(X, Y, X_val, Y_val)`` in the mapped spaces.  Each epoch computes the Jacobian
+    ``J`` at the current weights once, then tries ``dx = -(J'J + mu I)^-1 J'r`` with ``mu`` raised by
+    ``mu_inc`` until the training mse falls; the step is taken and ``mu`` lowered by ``mu_dec``.
+    Training stops on ``max_epochs``, on ``max_fail`` epochs in a row without a new best validation
+    mse, when the gradient of the training mse (``2 J'r / (N k)``) has norm below ``min_grad``, or
+    when ``mu`` exceeds ``mu_max``.  Returns the best-validation weights and the :class:`LMHistory`.
+    (The defaults are ``trainlm``'s.)
+    """
+    X, Y, X_val, Y_val = data
+    hist, theta, fails = LMHistory(), np.asarray(theta0, dtype=float).copy(), 0
+    best = theta.copy()
+    r = residuals(theta, X, Y, h)
+    while True:
+        hist.train_mse.append(float(np.mean(r**2)))
+        hist.val_mse.append(_mse(theta, X_val, Y_val, h))
+        if hist.val_mse[-1] < hist.best_val_mse:
+            best, hist.best_val_mse, hist.best_epoch, fails = theta.copy(), hist.val_mse[-1], hist.epochs_run, 0
         else:
-            self.fails += 1
-        if self.fails >= self.max_fail:
+            fails += 1
+        if fails >= max_fail:
             hist.stop_reason = "max_fail"
-        elif hist.epochs_run >= self.max_epochs:
+        elif hist.epochs_run >= max_epochs:
             hist.stop_reason = "max_epochs"
         if hist.stop_reason:
-            raise _Stop
+            return best, hist
+        J = jacobian(theta, X, Y, h)
+        if np.linalg.norm(J.T @ r) * 2 / r.size < min_grad:
+            hist.stop_reason = "min_grad"
+            return best, hist
+        perf = hist.train_mse[-1]
+        while mu <= mu_max:
+            dx = lm_step(J, r, mu)
+            if dx is not None:
+                r2 = residuals(theta + dx, X, Y, h)
+                if np.mean(r2**2) < perf:
+                    theta, r, mu = theta + dx, r2, max(mu * mu_dec, 1e-20)
+                    break
+            mu *= mu_inc
+        else:
+            hist.stop_reason = "mu_max"
+            return best, hist
 
 
 def _mse(theta, X, Y, h) -> float:
@@ -188,7 +212,8 @@ class LMMLPRegressor(Learner):
     val_fraction : float
         Used when ``fit`` gets no ``X_val``: this fraction of the training data, chosen with
         ``seed``, becomes the validation set.  ``0``: the training error is monitored instead
-        (training then stops when it stalls for ``max_fail`` epochs, or converges).
+        (training then stops on ``max_epochs``, ``min_grad`` or ``mu_max``, since every accepted
+        step lowers it).
     seed : int
         Seeds the initial weights and the validation split.
 
@@ -201,24 +226,21 @@ class LMMLPRegressor(Learner):
 
     Notes
     -----
-    One ``least_squares(method="lm")`` call runs the whole fit; the validation check happens in the
-    Jacobian callback, which MINPACK calls once per iteration at the newly accepted weights, and
-    early stopping ends the call from there.  (Running ``least_squares`` in short warm-started
-    chunks was tried and rejected: every restart resets MINPACK's step bound, and short chunks
-    then spent their evaluations on rejected steps and returned the same weights over and over.)
+    :func:`trainlm` runs the fit.  Until December 2026 this learner called MINPACK
+    (``scipy.optimize.least_squares(method="lm")``), a trust-region variant of LM that factors the
+    whole (N*k, P) Jacobian by QR at every iteration; ``benchmarks/bench_lm_scale.py`` measured that
+    14-22x slower than the normal equations at study 06's sizes (25 s against 1.2 s a step on the
+    Fetch's 16,000 samples), and its damping was not ``trainlm``'s.
 
     As ``fitnet``'s default input processing (``removeconstantrows`` before ``mapminmax``), an
     input column that is constant over the data given to ``fit`` is dropped (``_keep``).
 
     Differences from MATLAB's ``trainlm`` (worth stating when a study compares numbers):
 
-    - **Damping.** ``trainlm`` solves ``(J'J + mu I) dx = -J'e`` with ``mu`` starting at
-      MATLAB's ``trainParam.mu`` (1e-3), divided by 10 after a successful step and multiplied by 10 after a
-      failed one.  MINPACK's LM is a trust-region variant that adapts a step bound and scales the
-      variables by the Jacobian's column norms; ``mu`` is not an input to it.  Both take one
-      accepted step per epoch, but the steps differ.
-    - **Stopping tests.** MATLAB's ``min_grad``, ``goal``, ``mu_max`` and ``time`` are not
-      implemented; MINPACK's own ftol/xtol/gtol tests (1e-8) stop a converged fit instead.
+    - **Damping and stopping** are ``trainlm``'s, with its defaults (``mu`` 1e-3, ``mu_dec`` 0.1,
+      ``mu_inc`` 10, ``mu_max`` 1e10, ``min_grad`` 1e-7); its ``goal`` (0) and ``time`` (inf) tests
+      are left out, as their defaults never stop a fit.  The gradient compared with ``min_grad``
+      is that of the mse here (``2 J'r / (N k)``).
     - **Error weighting.** Residuals are taken in the [-1, 1]-mapped output space, so each output
       counts equally.  MATLAB by default (``performParam.normalization = 'none'``) measures mse on
       the outputs in their original units, so wide-range outputs dominate there.
@@ -228,8 +250,8 @@ class LMMLPRegressor(Learner):
       included, as MATLAB does; an explicit ``X_val`` is not used for the scaling).
     - **Initialisation** is Nguyen-Widrow-like (:func:`nguyen_widrow_init`), not ``initnw``'s exact
       recipe, and draws from numpy rather than MATLAB's RNG, so no run matches MATLAB bit for bit.
-    - **Cost.** MINPACK factorises the full (N*k, P) Jacobian by a (non-blocked) QR every
-      iteration; for 3400 samples x 3 outputs and 103 weights that is about 0.05 s per epoch.
+    - **Cost.** Each epoch forms ``J'J`` (BLAS) once and solves a P x P system per ``mu`` tried;
+      ``trainlm``'s ``mem_reduc`` trade of memory for time is not offered.
     """
 
     def __init__(self, hidden: int = 10, max_epochs: int = 1000, max_fail: int = 6, val_fraction: float = 0.15,
@@ -269,8 +291,7 @@ class LMMLPRegressor(Learner):
     def _fit(self, X, Y, X_val, Y_val):
         self._check_params()
         # fitnet's input processing starts with removeconstantrows: an input that never changes over
-        # the data given to fit carries nothing and is dropped (kept, it made MINPACK stop at once
-        # with a rank-deficient Jacobian, the weights still at their start)
+        # the data given to fit carries nothing and is dropped (its weights would only ride on mu)
         keep = np.ptp(X, axis=0) > 0
         if not keep.any():
             raise ValueError("every input column is constant over the data given to fit: nothing to learn from")
@@ -285,20 +306,8 @@ class LMMLPRegressor(Learner):
             raise ValueError(f"Levenberg-Marquardt needs at least as many residuals as weights: {n} training "
                              f"samples x {k} outputs = {n * k} < {P} weights; use fewer hidden units or more data")
         theta0 = nguyen_widrow_init(d, h, k, np.random.default_rng(self.seed))
-        monitor = _Monitor(data, h, self.max_epochs, self.max_fail)
-        try:
-            res = least_squares(residuals, theta0, jac=monitor.jacobian, method="lm", args=(X, Y, h),
-                                max_nfev=100 * (self.max_epochs + 1))
-        except _Stop:
-            pass
-        else:  # MINPACK stopped by itself: record its final point too
-            monitor.hist.stop_reason = "converged" if res.status > 0 else "max_epochs"
-            if monitor._last is None or not np.array_equal(res.x, monitor._last):
-                try:
-                    monitor._check(res.x)
-                except _Stop:
-                    pass
-        self.theta_, self.history_, self._shape = monitor.best, monitor.hist, (d, h, k)
+        self.theta_, self.history_ = trainlm(theta0, data, h, self.max_epochs, self.max_fail)
+        self._shape = (d, h, k)
 
     # storage: the base class keeps the fitted weights; the layer shape and the LM history are this
     # learner's own (kept here, so that the MLP and DeLaN storage, and what was stored with it, stay)
