@@ -65,7 +65,7 @@ def measure(d: int, k: int, n: int, repeats: int, rng) -> dict:
     r = residuals(theta, X, Y, HIDDEN)
 
     def normal():
-        lm_step(J, r, 1e-3)
+        lm_step(J.T @ J, J.T @ r, 1e-3)
 
     t_ne = best_of(repeats, normal)
     return {"rows": n * k, "weights": P, "jacobian_s": t_jac, "minpack_step_s": t_mp, "njev": counts["njev"],

@@ -122,13 +122,15 @@ def test_lm_analytic_jacobian_matches_finite_differences():
 def test_lm_step_solves_trainlms_damped_normal_equations():
     rng = np.random.default_rng(1)
     J, r = rng.normal(size=(40, 6)), rng.normal(size=40)
+    JtJ, g = J.T @ J, J.T @ r
     for mu in (1e-3, 1.0, 1e3):
-        dx = lm_step(J, r, mu)
+        dx = lm_step(JtJ, g, mu)
         np.testing.assert_allclose((J.T @ J + mu * np.eye(6)) @ dx, -J.T @ r, rtol=1e-10, atol=1e-12)
+    np.testing.assert_array_equal(JtJ, J.T @ J)  # the epoch's J'J is not damped in place
     # small mu: the Gauss-Newton (least-squares) step; large mu: a short step down the gradient
-    np.testing.assert_allclose(lm_step(J, r, 1e-12), -np.linalg.lstsq(J, r, rcond=None)[0], rtol=1e-8)
-    np.testing.assert_allclose(lm_step(J, r, 1e8) * 1e8, -J.T @ r, rtol=1e-5)
-    assert lm_step(np.zeros((5, 3)), np.ones(5), -1.0) is None  # not positive definite
+    np.testing.assert_allclose(lm_step(JtJ, g, 1e-12), -np.linalg.lstsq(J, r, rcond=None)[0], rtol=1e-8)
+    np.testing.assert_allclose(lm_step(JtJ, g, 1e8) * 1e8, -J.T @ r, rtol=1e-5)
+    assert lm_step(np.zeros((3, 3)), np.ones(3), -1.0) is None  # not positive definite
 
 
 def test_trainlm_recovers_a_network_it_can_represent_exactly():

@@ -126,16 +126,17 @@ class LMHistory:
         return max(len(self.val_mse) - 1, 0)
 
 
-def lm_step(J: np.ndarray, r: np.ndarray, mu: float) -> np.ndarray | None:
-    """The damped Gauss-Newton step ``-(J'J + mu I)^-1 J'r`` of ``trainlm``, by Cholesky.
+def lm_step(JtJ: np.ndarray, g: np.ndarray, mu: float) -> np.ndarray | None:
+    """The damped Gauss-Newton step ``dx = -(J'J + mu I)^-1 J'r`` of ``trainlm``, by Cholesky, from
+    ``JtJ = J'J`` and ``g = J'r`` (formed once an epoch, whatever the number of ``mu`` tried).
 
     ``None`` when ``J'J + mu I`` is not numerically positive definite (``trainlm`` then raises
     ``mu`` as after a failed step).
     """
-    A = J.T @ J
+    A = JtJ.copy()
     A[np.diag_indices_from(A)] += mu
     try:
-        return -cho_solve(cho_factor(A), J.T @ r)
+        return -cho_solve(cho_factor(A), g)
     except np.linalg.LinAlgError:
         return None
 
@@ -170,12 +171,13 @@ def trainlm(theta0: np.ndarray, data, h: int, max_epochs: int, max_fail: int, mu
         if hist.stop_reason:
             return best, hist
         J = jacobian(theta, X, Y, h)
-        if np.linalg.norm(J.T @ r) * 2 / r.size < min_grad:
+        JtJ, g = J.T @ J, J.T @ r
+        if np.linalg.norm(g) * 2 / r.size < min_grad:
             hist.stop_reason = "min_grad"
             return best, hist
         perf = hist.train_mse[-1]
         while mu <= mu_max:
-            dx = lm_step(J, r, mu)
+            dx = lm_step(JtJ, g, mu)
             if dx is not None:
                 r2 = residuals(theta + dx, X, Y, h)
                 if np.mean(r2**2) < perf:
