@@ -61,15 +61,20 @@ def _grid(m: dict, part: str) -> tuple[list, list, np.ndarray]:
 
 def plot_nrmse_heatmap(m: dict):
     """Learners × plants, test NRMSE in and out of distribution (largest training size, seed means)."""
-    fig, axes = plt.subplots(1, 2, figsize=(9.5, 3.8), constrained_layout=True)
     grids = [_grid(m, part) for part in ("test", "ood")]
+    # 0.8 in a plant column keeps the cells' numbers apart; the learners are named on the left only
+    fig, axes = plt.subplots(1, 2, figsize=(3.6 + 1.6 * len(grids[0][1]), 3.8), constrained_layout=True,
+                             sharey=True)
     vals = np.concatenate([g[2].ravel() for g in grids])
     vals = vals[np.isfinite(vals) & (vals > 0)]
     norm = LogNorm(vmin=max(vals.min(), 1e-4), vmax=max(vals.max(), 1e-3)) if vals.size else None
     for ax, (rows, cols, G), title in zip(axes, grids, ("in distribution (test run)", "out of distribution (faster run)")):
         im = ax.imshow(np.where(G > 0, G, np.nan), norm=norm, cmap="viridis_r", aspect="auto")
         ax.set_xticks(range(len(cols)), [RIGS[c].name for c in cols])
-        ax.set_yticks(range(len(rows)), [TITLES[r] for r in rows])
+        if ax is axes[0]:
+            ax.set_yticks(range(len(rows)), [TITLES[r] for r in rows])
+        else:
+            ax.tick_params(axis="y", left=False)
         for i in range(G.shape[0]):
             for j in range(G.shape[1]):
                 ax.text(j, i, f"{G[i, j]:.3g}", ha="center", va="center", fontsize=8,
